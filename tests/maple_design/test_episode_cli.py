@@ -65,6 +65,7 @@ def a_file(tmp_path):
     (['--record', '{file}/records'], 'a-file'),
     (['--render', '{file}/out.png'], 'a-file'),
     (['--render', 'out.jpg'], 'out.jpg'),
+    (['--substeps', '0'], '--substeps'),
 ])
 def test_bad_input_is_one_line_naming_it_and_exit_status_2(capsys, tmp_path, short_mission,
                                                            options, named):

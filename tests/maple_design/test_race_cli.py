@@ -16,7 +16,12 @@ import pytest
 from maple_controller.software.automode_string import parse_software
 from maple_controller.software.btcpp_xml import from_btcpp_xml
 from maple_design.cli.race import main
+from maple_design.design.design_run import POST_EVALUATION_CANDIDATE
+from maple_design.design.run_folder import DESIGN_SUBSTEPS
+from maple_design.episodes.batch_runner import run_batch
+from maple_design.episodes.spec import EpisodeSpec
 from maple_design.race.parameter_file import read_parameters
+from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from support import design_runs
 from support.design_runs import journal_rows, journaled_count, ROS2, shortened_mission
 from support.ros_processes import ros_environment
@@ -61,6 +66,19 @@ def test_a_run_folder_holds_everything_a_paper_needs(uninterrupted):
     rows = journal_rows(uninterrupted)
     assert len(rows) == len({(r[0], r[1]) for r in rows}), 'no evaluation is made twice'
     assert sum(1 for r in rows if r[0] >= 0) <= int(BUDGET)
+
+
+def test_training_plays_the_design_sub_steps_and_the_post_evaluation_the_reference(
+        uninterrupted):
+    config = json.loads((uninterrupted / 'config.json').read_text())
+    assert config['substeps'] == DESIGN_SUBSTEPS < DEFAULT_SUBSTEPS
+    rows = journal_rows(uninterrupted)
+    training = next(row for row in rows if row[0] >= 0)
+    post = next(row for row in rows if row[0] == POST_EVALUATION_CANDIDATE)
+    for (_, _, _, seed, _, software, score), substeps in ((training, DESIGN_SUBSTEPS),
+                                                          (post, DEFAULT_SUBSTEPS)):
+        spec = EpisodeSpec(config['mission'], seed, software, config['profile'], substeps)
+        assert run_batch([spec])[0].score == score
 
 
 @pytest.mark.parametrize('kill_after_rows', [30, 400])
@@ -109,6 +127,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
     (['--mission', 'atlantis'], 'atlantis'),
     (['--budget', '100'], 'below the minimum of 728 runs'),
     (['--method', 'evostick', '--budget', '999'], 'below the minimum of 1000 runs'),
+    (['--substeps', '0'], '--substeps must be at least 1, got 0'),
 ])
 def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, message):
     out = tmp_path / 'run'

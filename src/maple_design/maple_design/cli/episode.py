@@ -1,7 +1,8 @@
 """`ros2 run maple_design episode`: run control software on a mission over many seeds, scored.
 
 ros2 run maple_design episode --mission foraging --software "--fsm-config ..." --seeds 1-100
-[--jobs 2] [--profile automode] [--batch-size 16] [--record DIR] [--json] [--render out.png]
+[--jobs 2] [--profile automode] [--batch-size 16] [--substeps 10] [--record DIR] [--json]
+[--render out.png]
 
 --render draws the episode of the first seed (batch path): the arena, floor and light, the
 robots' trajectories and final poses with heading, and the score over time; `.png` is the
@@ -31,6 +32,7 @@ from maple_design.episodes.render import check_render_path, EpisodeRenderer, Ren
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
 from maple_design.episodes.summary import ScoreSummary
 from maple_sim.arena.mission import MissionError
+from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from maple_tracking.objectives import objective_for, ObjectiveError
 
 USER_ERRORS = (MissionError, ObjectiveError, SoftwareError, SeedRangeError, SeedError,
@@ -48,6 +50,8 @@ def parser() -> argparse.ArgumentParser:
     commands.add_argument('--jobs', type=int, default=1, help='worker processes (default 1)')
     commands.add_argument('--profile', default='automode', choices=[p.name for p in PROFILES])
     commands.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE)
+    commands.add_argument('--substeps', type=int, default=DEFAULT_SUBSTEPS,
+                          help=f'physics sub-steps per control step (default {DEFAULT_SUBSTEPS})')
     commands.add_argument('--record', type=Path, help='write one MCAP recording per episode')
     commands.add_argument('--json', action='store_true', help='print one JSON object')
     commands.add_argument('--render', type=Path, metavar='FILE.png|FILE.gif',
@@ -65,8 +69,8 @@ def episode_specs(args: argparse.Namespace) -> list[EpisodeSpec]:
     objective_for(mission)
     profile_by_name(args.profile)
     software = canonical_string(load_software(args.software))
-    if args.jobs < 1 or args.batch_size < 1:
-        raise EpisodeError('--jobs and --batch-size must be at least 1')
+    if args.jobs < 1 or args.batch_size < 1 or args.substeps < 1:
+        raise EpisodeError('--jobs, --batch-size and --substeps must be at least 1')
     if args.robots_per_process is not None and args.robots_per_process < 1:
         raise EpisodeError('--robots-per-process must be at least 1')
     if args.record is not None:
@@ -74,7 +78,7 @@ def episode_specs(args: argparse.Namespace) -> list[EpisodeSpec]:
     if args.render is not None:
         check_render_path(args.render)
         _check_writable(args.render.parent)
-    return [EpisodeSpec(args.mission, seed, software, args.profile)
+    return [EpisodeSpec(args.mission, seed, software, args.profile, args.substeps)
             for seed in parse_seed_ranges(args.seeds)]
 
 
@@ -118,6 +122,7 @@ def report(args: argparse.Namespace, specs: list[EpisodeSpec], scores: list[floa
     if args.json:
         return json.dumps({
             'mission': args.mission, 'software': specs[0].software, 'profile': args.profile,
+            'substeps': args.substeps,
             'seeds': [spec.seed for spec in specs], 'scores': scores,
             'summary': summary.as_dict(), 'episodes_per_s': episodes_per_s})
     lines = [f'{"seed":>8}  score'] + [f'{s.seed:>8}  {v:g}' for s, v in zip(specs, scores,

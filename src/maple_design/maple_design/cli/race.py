@@ -49,6 +49,7 @@ from maple_design.design.plots import plot_progress
 from maple_design.design.run_folder import (
     create_run_folder,
     default_run_folder,
+    DESIGN_SUBSTEPS,
     read_run_config,
     RunConfig,
     RunFolderError,
@@ -62,6 +63,7 @@ from maple_design.methods.methods import MethodError, Optimiser
 from maple_design.race.budget import BudgetError
 from maple_design.race.parameter_file import ParameterFileError
 from maple_sim.arena.mission import MissionError
+from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from maple_tracking.objectives import objective_for, ObjectiveError
 
 USER_ERRORS = (MissionError, ObjectiveError, SoftwareError, SeedError, EpisodeError,
@@ -88,6 +90,10 @@ def parser() -> argparse.ArgumentParser:
                           help='post-evaluation episodes recorded to MCAP (default 3)')
     commands.add_argument('--final-graph', action='store_true',
                           help='also play the best as a ROS 2 graph episode, recorded to MCAP')
+    commands.add_argument('--substeps', type=int, default=DESIGN_SUBSTEPS,
+                          help='physics sub-steps of the training episodes (default '
+                          f'{DESIGN_SUBSTEPS}, from the sub-step study; post-evaluation plays '
+                          f'{DEFAULT_SUBSTEPS})')
     commands.add_argument('--parameters', type=Path,
                           help="an irace parameter file replacing the method's search space")
     commands.add_argument('--backend', default='local', choices=[k.value for k in BackendKind],
@@ -113,11 +119,14 @@ def prepare(args: argparse.Namespace) -> tuple[RunConfig, Path]:
         return read_run_config(args.resume), args.resume
     parameters = None if args.parameters is None else str(args.parameters.resolve())
     config = RunConfig(args.method, args.mission, args.budget, check_seed(args.seed),
-                       args.profile, args.post_eval, args.record_count, parameters)
+                       args.profile, args.post_eval, args.record_count, parameters,
+                       args.substeps)
     objective_for(cached_mission(config.mission))
     check_design_budget(method_for_run(config), config.budget)
     if config.post_eval < 0 or config.record_count < 0:
         raise EpisodeError('--post-eval and --record must not be negative')
+    if config.substeps < 1:
+        raise EpisodeError(f'--substeps must be at least 1, got {config.substeps}')
     folder = args.out if args.out is not None else default_run_folder(config)
     return config, create_run_folder(folder, config)
 

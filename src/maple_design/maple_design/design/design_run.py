@@ -98,8 +98,12 @@ class DesignRun:
         self.method = method_for_run(config)
         self.status = 'starting'
         self.evaluator = JournaledEvaluator(
+            journal, EpisodeSetup(config.mission, config.profile, batch_size, config.substeps),
+            pool, on_evaluated=self._on_evaluated)
+        self.assessor = JournaledEvaluator(
             journal, EpisodeSetup(config.mission, config.profile, batch_size), pool,
             on_evaluated=self._on_evaluated)
+        """Scores the best on fresh seeds at the reference's sub-steps."""
         self._answered = 0
         self._software: dict[int, str] = {}
         self._calls = 0
@@ -187,12 +191,15 @@ def post_evaluation_tasks(count: int) -> list[Task]:
 
 
 def post_evaluate(run: DesignRun, software: ControlSoftware, count: int) -> list[float]:
-    """Score `software` on the post-evaluation tasks (journaled as candidate -1)."""
+    """Score `software` on the post-evaluation tasks (journaled as candidate -1).
+
+    They play the reference's physics sub-steps, whatever the design's training episodes play.
+    """
     if count == 0:
         return []
     evaluee = Evaluee(POST_EVALUATION_CANDIDATE, 0, format_software(software))
     run.status = 'post-evaluation'
-    return run.evaluator.scores([evaluee], post_evaluation_tasks(count))[0].tolist()
+    return run.assessor.scores([evaluee], post_evaluation_tasks(count))[0].tolist()
 
 
 def recorded_post_evaluation(config: RunConfig, software: ControlSoftware, folder: Path,

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from maple_design.backends.backend import Backend
 from maple_design.design.journal import Journal, JournalEntry, JournalError
 from maple_design.episodes.spec import EpisodeSpec
+from maple_sim.physics.space import DEFAULT_SUBSTEPS
 
 
 @dataclass(frozen=True)
@@ -30,11 +31,12 @@ class Evaluee:
 
 @dataclass(frozen=True)
 class EpisodeSetup:
-    """How tasks become episodes: the mission, the module profile and the batch size."""
+    """How tasks become episodes: the mission, module profile, batch size and physics sub-steps."""
 
     mission: str
     profile: str
     batch_size: int = 16
+    substeps: int = DEFAULT_SUBSTEPS
 
 
 class JournaledEvaluator:
@@ -77,7 +79,7 @@ class JournaledEvaluator:
     def _simulate(self, evaluees: Sequence[Evaluee], tasks: Sequence[object],
                   missing: list[tuple[int, int]], scores: NDArray[np.float64]) -> None:
         specs = [EpisodeSpec(self.setup.mission, tasks[j].seed, evaluees[i].software,
-                             self.setup.profile) for i, j in missing]
+                             self.setup.profile, self.setup.substeps) for i, j in missing]
         started = time.monotonic()
         results = self.pool.run(specs, batch_size=self.setup.batch_size)
         per_episode = (time.monotonic() - started) / len(specs)

@@ -18,8 +18,14 @@ import json
 from pathlib import Path
 
 from maple_design.episodes.missions import cached_mission
+from maple_sim.physics.space import DEFAULT_SUBSTEPS
 
 CONFIG_FILE = 'config.json'
+DESIGN_SUBSTEPS = 2
+"""Physics sub-steps of a design's training episodes: the sub-step study
+(`bench/substep_study.py`, `bench/results/substeps.md`) finds the dummies' score distributions
+at 2 sub-steps indistinguishable from the reference's 10. The best's post-evaluation, its
+recordings and study assessments play the reference's 10."""
 
 
 class RunFolderError(ValueError):
@@ -39,6 +45,7 @@ class RunConfig:
         post_eval: fresh seeds the best is assessed on at the end.
         record_count: how many of those post-evaluation episodes are recorded to MCAP.
         parameters: an irace parameter file replacing the method's search space, or None.
+        substeps: physics sub-steps per control step of the training episodes.
     """
 
     method: str
@@ -49,6 +56,7 @@ class RunConfig:
     post_eval: int = 50
     record_count: int = 3
     parameters: str | None = None
+    substeps: int = DESIGN_SUBSTEPS
 
     def identity(self) -> dict[str, str]:
         """The settings a journal must share to be this run's (not parallelism or outputs)."""
@@ -59,7 +67,7 @@ class RunConfig:
             Path(self.parameters).read_bytes()).hexdigest()
         return {'method': self.method, 'mission': mission.name, 'mission_sha256': digest,
                 'budget': str(self.budget), 'seed': str(self.seed), 'profile': self.profile,
-                'parameters_sha256': space}
+                'parameters_sha256': space, 'substeps': str(self.substeps)}
 
 
 def default_run_folder(config: RunConfig) -> Path:
@@ -95,6 +103,7 @@ def read_run_config(path: Path) -> RunConfig:
         known = {field.name for field in fields(RunConfig)}
         if not isinstance(data, dict) or set(data) - known:
             raise ValueError(f'unexpected keys {sorted(set(data) - known)}')
+        data.setdefault('substeps', DEFAULT_SUBSTEPS)  # folders written before the option
         return RunConfig(**data)
     except FileNotFoundError:
         raise RunFolderError(f'{path} is not a design run folder (no {CONFIG_FILE})') from None

@@ -23,7 +23,7 @@ from maple_tracking.objectives import objective_for
 
 
 class EpisodeError(ValueError):
-    """Episodes that cannot be run together (different profiles or durations), or bad input."""
+    """Episodes that cannot share a batch (profile, duration or sub-steps differ), or bad input."""
 
 
 def _check_batch(specs: Sequence[EpisodeSpec], missions: Sequence[Mission]) -> None:
@@ -31,6 +31,8 @@ def _check_batch(specs: Sequence[EpisodeSpec], missions: Sequence[Mission]) -> N
         raise EpisodeError('no episode to run')
     if len({spec.profile for spec in specs}) != 1:
         raise EpisodeError('the episodes of one batch must share a module profile')
+    if len({spec.substeps for spec in specs}) != 1:
+        raise EpisodeError('the episodes of one batch must share the physics sub-steps')
     if len({(m.duration_steps, m.num_robots) for m in missions}) != 1:
         raise EpisodeError('the missions of one batch must share duration and swarm size')
 
@@ -55,12 +57,12 @@ class _Scoring:
             self.scores[episodes] = group[2].score
 
 
-def run_batch(specs: Sequence[EpisodeSpec], observer: StepObserver | None = None,
-              substeps: int = 10) -> list[EpisodeResult]:
+def run_batch(specs: Sequence[EpisodeSpec],
+              observer: StepObserver | None = None) -> list[EpisodeResult]:
     """Run the episodes of `specs` together and return their results, in order.
 
     Raises:
-        EpisodeError: on episodes that cannot share a batch.
+        EpisodeError: on episodes that cannot share a batch, or a sub-step count below 1.
         MissionError, SoftwareError, SeedError: on bad missions, software strings or seeds.
     """
     missions = [cached_mission(spec.mission) for spec in specs]
@@ -68,7 +70,10 @@ def run_batch(specs: Sequence[EpisodeSpec], observer: StepObserver | None = None
     seeds = [spec.seed for spec in specs]
     controller = make_controller([parse_software(spec.software) for spec in specs],
                                  specs[0].profile, num_robots=missions[0].num_robots)
-    simulation = BatchSimulation(substeps=substeps)
+    try:
+        simulation = BatchSimulation(substeps=specs[0].substeps)
+    except ValueError as error:
+        raise EpisodeError(str(error)) from None
     readings = simulation.reset(missions, seeds)
     controller.reset(seeds)
     scoring = _Scoring(missions)

@@ -20,12 +20,12 @@ ProgressCallback = Callable[[int], None]
 
 
 def batches(specs: Sequence[EpisodeSpec], batch_size: int) -> Iterator[list[int]]:
-    """Yield lists of spec indices: same mission and profile, at most `batch_size` each."""
+    """Yield lists of spec indices sharing mission, profile and sub-steps, `batch_size` at most."""
     if batch_size < 1:
         raise ValueError(f'batch size must be at least 1, got {batch_size}')
-    groups: dict[tuple[str, str], list[int]] = {}
+    groups: dict[tuple[str, str, int], list[int]] = {}
     for index, spec in enumerate(specs):
-        groups.setdefault((spec.mission, spec.profile), []).append(index)
+        groups.setdefault((spec.mission, spec.profile, spec.substeps), []).append(index)
     for indices in groups.values():
         for start in range(0, len(indices), batch_size):
             yield indices[start:start + batch_size]

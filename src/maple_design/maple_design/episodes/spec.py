@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from maple_sim.physics.space import DEFAULT_SUBSTEPS
+
 
 @dataclass(frozen=True)
 class EpisodeSpec:
@@ -14,12 +16,14 @@ class EpisodeSpec:
         seed: the episode seed (placement, noise, the control software's own draws).
         software: the control software as its AutoMoDe string.
         profile: the module profile ('automode' or 'automode-bt-2018').
+        substeps: physics sub-steps per control step (10, the reference's, by default).
     """
 
     mission: str
     seed: int
     software: str
     profile: str = 'automode'
+    substeps: int = DEFAULT_SUBSTEPS
 
 
 @dataclass(frozen=True)

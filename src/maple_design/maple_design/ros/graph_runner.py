@@ -170,7 +170,8 @@ def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: in
                     robots=mission.num_robots, use_sim_time='true', mission=f'"{spec.mission}"',
                     seed=spec.seed, software=f'"{spec.software}"', profile=spec.profile)
     graph.start('simulator', 'maple_sim', 'simulator', mission=spec.mission, seed=spec.seed,
-                wait_for_tracker='true', recorders=int(record is not None),
+                substeps=spec.substeps, wait_for_tracker='true',
+                recorders=int(record is not None),
                 step_timeout_s=STEP_TIMEOUT_S, exit_when_done='true')
 
 
