@@ -1,0 +1,77 @@
+"""Race overhead (issue 6): evaluations per second inside a design run against bare episodes.
+
+Run: `ros2_ws/enter python bench/bench_race_overhead.py [--method maple] [--mission foraging]
+[--budget 5000] [--seed 1] [--jobs 2]`.
+
+Measured side by side in one run, on one pool of `--jobs` worker processes:
+
+1. a design run as `race` makes it (Iterated F-race, journal, the method's software), timed
+   from its first evaluation to its best (set-up and post-evaluation excluded): evaluations
+   per second;
+2. the very episodes it ran (every journaled training evaluation: software, seed, sub-steps),
+   run again by the same pool in one call, as `episode` runs a list of seeds: episodes per
+   second; their scores must equal the journal's.
+
+The ratio of 1 to 2 is the race's throughput as a fraction of bare episode throughput; the
+target is at least 85 %. The design run's wall time is also the "5000-run design" figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+import sys
+import tempfile
+import time
+
+from maple_design.backends.local import LocalBackend
+from maple_design.design.design_run import DesignRun
+from maple_design.design.journal import Journal
+from maple_design.design.run_folder import RunConfig
+from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
+from maple_design.episodes.spec import EpisodeSpec
+
+
+def timed_design(config: RunConfig, pool: LocalBackend, folder: Path) -> tuple[Journal, float]:
+    """Run the design of `config`; return its journal (open) and the design's wall seconds."""
+    journal = Journal(folder / 'journal.sqlite', config.identity())
+    run = DesignRun(config, journal, pool, DEFAULT_BATCH_SIZE, lambda count, status: None)
+    start = time.monotonic()
+    run.run()
+    return journal, time.monotonic() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the design's and the bare episodes' throughput and their ratio."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--method', default='maple')
+    parser.add_argument('--mission', default='foraging')
+    parser.add_argument('--budget', type=int, default=5000)
+    parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--jobs', type=int, default=2)
+    args = parser.parse_args(argv)
+    config = RunConfig(args.method, args.mission, args.budget, args.seed, post_eval=0,
+                       record_count=0)
+    with tempfile.TemporaryDirectory() as folder, LocalBackend(args.jobs) as pool:
+        journal, design_s = timed_design(config, pool, Path(folder))
+        entries = journal.entries()
+        journal.close()
+        specs = [EpisodeSpec(config.mission, e.seed, e.software, config.profile, config.substeps)
+                 for e in entries]
+        start = time.monotonic()
+        results = pool.run(specs)
+        bare_s = time.monotonic() - start
+    if [r.score for r in results] != [e.score for e in entries]:
+        raise SystemExit('bench_race_overhead: the bare episodes differ from the journal')
+    race_rate, bare_rate = len(entries) / design_s, len(entries) / bare_s
+    print(f'{args.method} on {args.mission}, budget {args.budget}, seed {args.seed}, '
+          f'{args.jobs} jobs, {config.substeps} sub-steps: {len(entries)} evaluations')
+    print(f'design run: {design_s:.1f} s wall ({design_s / 60:.2f} min), '
+          f'{race_rate:.2f} evaluations/s')
+    print(f'bare episodes: {bare_s:.1f} s wall, {bare_rate:.2f} episodes/s')
+    print(f'race / bare throughput: {race_rate / bare_rate:.1%} (target >= 85 %)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,310 @@
+"""Our Iterated F-race against irace 3.5 itself, on the same problems and budgets (issue 6).
+
+Run: `ros2_ws/enter python bench/irace_comparison.py [--problems synthetic mission]
+[--budgets 1000 5000] [--seeds 1-10] [--method maple] [--mission foraging] [--jobs 2]
+[--post-eval 50] [--out bench/results/irace.md]`. Needs Debian's `r-cran-irace` (3.5):
+`apt-get install r-cran-irace`.
+
+irace runs in Rscript (`bench/irace_race.R`) with a `targetRunnerParallel` that sends every race
+step's experiments here over a localhost socket; they are answered by the same evaluation our
+race uses, so the two optimisers differ only in how they race and sample:
+
+- `mission`: the method's grammar (the same irace parameter file for both), each experiment an
+  episode of the method's software on the mission at the design sub-steps, run by one shared
+  pool of `--jobs` processes. Ours is the design run `race` makes (journaled). Each best is
+  post-evaluated on the same fresh seeds at the reference's sub-steps; the quality is its mean.
+- `synthetic`: a noisy function of mixed parameters (real, integer, categorical, conditional)
+  with a known optimum; the quality of a best is its true (noise-free) cost.
+
+For each problem and budget the table gives both optimisers' median quality over the design
+seeds, a one-sided Wilcoxon rank-sum test of "ours is worse" (ours is not worse when it cannot
+be concluded at 95 %), and the wall-time ratio irace / ours (set-up excluded for ours; irace's
+includes starting R, about a second).
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+import hashlib
+from pathlib import Path
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from scipy.stats import ranksums
+
+from maple_controller.software.automode_string import format_software
+from maple_design.backends.local import LocalBackend
+from maple_design.cli.seed_ranges import parse_seed_ranges
+from maple_design.design.design_run import DesignRun, post_evaluation_tasks
+from maple_design.design.journal import Journal
+from maple_design.design.run_folder import DESIGN_SUBSTEPS, RunConfig
+from maple_design.episodes.missions import cached_mission
+from maple_design.episodes.spec import EpisodeSpec
+from maple_design.methods.methods import (
+    command_line,
+    configuration_from_command_line,
+    DesignMethod,
+    method_by_name,
+)
+from maple_design.race.candidates import Candidate, Task
+from maple_design.race.iterated_race import iterated_race
+from maple_design.race.parameter_file import parse_parameters
+from maple_design.race.parameter_space import ParameterSpace
+from maple_design.race.settings import Settings
+
+ROOT = Path(__file__).resolve().parents[1]
+R_SCRIPT = ROOT / 'bench' / 'irace_race.R'
+RESULTS = ROOT / 'bench' / 'results' / 'irace.md'
+SIGNIFICANCE = 0.05
+BATCH_SIZE = 16
+
+SYNTHETIC_PARAMETERS = """\
+# a noisy function with its optimum at x1 7.3, x2 2.1, n 17, kind b, y 0.4 (true cost 0)
+x1    "--x1 "   r (0, 10)
+x2    "--x2 "   r (0, 10)
+n     "--n "    i (1, 50)
+kind  "--kind " c (a, b, c, d)
+y     "--y "    r (0, 1)     | kind %in% c("b", "c")
+"""
+SYNTHETIC_KIND_COST = {'a': 1.0, 'b': 0.0, 'c': 0.5, 'd': 2.0}
+SYNTHETIC_NOISE_SD = 0.5
+
+Evaluate = Callable[[Sequence[tuple[int, str]]], list[float]]
+"""Costs of (seed, command line) experiments, in order."""
+
+
+def synthetic_true_cost(text: str) -> float:
+    """Return the noise-free cost of a synthetic configuration's command line."""
+    words = text.split()
+    values = dict(zip(words[::2], words[1::2], strict=True))
+    kind = values['--kind']
+    cost = ((float(values['--x1']) - 7.3) ** 2 + (float(values['--x2']) - 2.1) ** 2) / 10
+    cost += ((int(values['--n']) - 17) / 10) ** 2 + SYNTHETIC_KIND_COST[kind]
+    if kind in ('b', 'c'):
+        cost += 4 * (float(values['--y']) - 0.4) ** 2
+    return cost
+
+
+def synthetic_cost(seed: int, text: str) -> float:
+    """Return the noisy cost: the true cost plus Gaussian noise keyed by (seed, configuration)."""
+    key = hashlib.sha256(f'{seed}|{text}'.encode()).digest()
+    noise = np.random.default_rng(int.from_bytes(key[:8], 'little')).normal(
+        0.0, SYNTHETIC_NOISE_SD)
+    return synthetic_true_cost(text) + float(noise)
+
+
+@dataclass
+class MissionProblem:
+    """Designing the method's software for a mission: one pool serves both optimisers."""
+
+    method: DesignMethod
+    method_name: str
+    mission: str
+    pool: LocalBackend
+    post_eval: int
+
+    @property
+    def grammar(self) -> str:
+        """The irace parameter file both optimisers search."""
+        return self.method.grammar
+
+    def evaluate(self, experiments: Sequence[tuple[int, str]]) -> list[float]:
+        """Minus the score of each experiment's episode at the design sub-steps."""
+        specs = [EpisodeSpec(self.mission, seed, self._software(text), 'automode',
+                             DESIGN_SUBSTEPS) for seed, text in experiments]
+        return [-r.score for r in self.pool.run(specs, batch_size=BATCH_SIZE)]
+
+    def _software(self, text: str) -> str:
+        configuration = configuration_from_command_line(self.method.space, text)
+        return format_software(self.method.software_from_configuration(configuration))
+
+    def ours(self, budget: int, seed: int) -> tuple[str, float]:
+        """Design with our race as `race` does; return the best's command line and seconds."""
+        config = RunConfig(self.method_name, self.mission, budget, seed, post_eval=0,
+                           record_count=0)
+        with tempfile.TemporaryDirectory() as folder:
+            journal = Journal(Path(folder) / 'journal.sqlite', config.identity())
+            run = DesignRun(config, journal, self.pool, BATCH_SIZE, lambda count, status: None)
+            start = time.monotonic()
+            outcome = run.run()
+            seconds = time.monotonic() - start
+            journal.close()
+        return format_software(outcome.best), seconds
+
+    def quality(self, best: str) -> float:
+        """Mean post-evaluation score of a best (software string or irace command line)."""
+        ours = best.startswith(('--bt-config', '--fsm-config'))  # irace's: a command line
+        software = best if ours else self._software(best)
+        specs = [EpisodeSpec(self.mission, task.seed, software, 'automode')
+                 for task in post_evaluation_tasks(self.post_eval)]
+        return float(np.mean([r.score for r in self.pool.run(specs, batch_size=BATCH_SIZE)]))
+
+
+@dataclass
+class SyntheticProblem:
+    """The noisy synthetic function: quality is the true cost of a best (lower is better)."""
+
+    grammar: str = SYNTHETIC_PARAMETERS
+
+    @property
+    def space(self) -> ParameterSpace:
+        """The synthetic parameter space."""
+        return parse_parameters(self.grammar, '<synthetic>')
+
+    def evaluate(self, experiments: Sequence[tuple[int, str]]) -> list[float]:
+        """The noisy cost of each experiment."""
+        return [synthetic_cost(seed, text) for seed, text in experiments]
+
+    def ours(self, budget: int, seed: int) -> tuple[str, float]:
+        """Race the synthetic function with our Iterated F-race."""
+        space = self.space
+
+        def evaluate(candidates: Sequence[Candidate], tasks: Sequence[Task]) -> np.ndarray:
+            return np.array([[synthetic_cost(task.seed, command_line(space, c.configuration))
+                              for task in tasks] for c in candidates])
+
+        start = time.monotonic()
+        result = iterated_race(space, Settings(max_experiments=budget), evaluate, seed,
+                               num_instances=1)
+        return command_line(space, result.best.configuration), time.monotonic() - start
+
+    def quality(self, best: str) -> float:
+        """The true cost of the best."""
+        return synthetic_true_cost(best)
+
+
+class IraceHarness:
+    """Runs irace 3.5 in Rscript, answering its experiments with `evaluate` over a socket."""
+
+    def __init__(self) -> None:
+        """Check that Rscript and irace are installed."""
+        if shutil.which('Rscript') is None:
+            raise SystemExit('irace_comparison: no Rscript; install irace with '
+                             '`apt-get install r-cran-irace`')
+
+    def run(self, grammar: str, budget: int, seed: int, evaluate: Evaluate) -> tuple[str, float]:
+        """Return irace's best command line and the wall seconds irace took."""
+        with tempfile.TemporaryDirectory() as folder, socket.socket() as server:
+            parameters = Path(folder) / 'parameters.txt'
+            parameters.write_text(grammar)
+            server.bind(('127.0.0.1', 0))
+            server.listen(1)
+            start = time.monotonic()
+            process = subprocess.Popen(
+                ['Rscript', str(R_SCRIPT), str(server.getsockname()[1]), str(parameters),
+                 str(budget), str(seed), folder], stdout=subprocess.DEVNULL)
+            try:
+                best = self._serve(server, evaluate)
+            finally:
+                code = process.wait(timeout=60)
+            if code != 0:
+                raise RuntimeError(f'irace failed with exit status {code}')
+            return best, time.monotonic() - start
+
+    @staticmethod
+    def _serve(server: socket.socket, evaluate: Evaluate) -> str:
+        server.settimeout(120)
+        connection, _ = server.accept()
+        connection.settimeout(None)
+        with connection, connection.makefile('rw', encoding='utf-8') as stream:
+            while True:
+                head = stream.readline().strip()
+                if head == 'BEST':
+                    return stream.readline().strip()
+                if not head:
+                    raise RuntimeError('irace closed the connection before naming its best')
+                lines = [stream.readline().rstrip('\n').split('\t') for _ in range(int(head))]
+                costs = evaluate([(int(seed), text) for _, seed, text in lines])
+                stream.write(''.join(f'{cost!r}\n' for cost in costs))
+                stream.flush()
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Both optimisers on one problem and budget, one entry per design seed."""
+
+    problem: str
+    budget: int
+    higher_is_better: bool
+    ours: tuple[float, ...]
+    irace: tuple[float, ...]
+    ours_seconds: float
+    irace_seconds: float
+
+    def row(self) -> str:
+        """The Markdown row."""
+        worse = 'less' if self.higher_is_better else 'greater'
+        p_value = float(ranksums(self.ours, self.irace, alternative=worse).pvalue)
+        verdict = 'not worse' if p_value >= SIGNIFICANCE else 'WORSE'
+        return (f'| {self.problem} | {self.budget} | {len(self.ours)} | '
+                f'{np.median(self.ours):.4g} | {np.median(self.irace):.4g} | {p_value:.3f} | '
+                f'{verdict} | {self.irace_seconds / self.ours_seconds:.2f} |')
+
+
+def compare(name: str, problem: object, budget: int, seeds: Sequence[int],
+            harness: IraceHarness, higher_is_better: bool) -> Comparison:
+    """Run both optimisers on every seed; print a line per design as it ends."""
+    ours, irace, times = [], [], [0.0, 0.0]
+    for seed in seeds:
+        best, seconds = problem.ours(budget, seed)
+        ours.append(problem.quality(best))
+        times[0] += seconds
+        best, seconds = harness.run(problem.grammar, budget, seed, problem.evaluate)
+        irace.append(problem.quality(best))
+        times[1] += seconds
+        print(f'{name} budget {budget} seed {seed}: ours {ours[-1]:.4g}, irace {irace[-1]:.4g}',
+              flush=True)
+    return Comparison(name, budget, higher_is_better, tuple(ours), tuple(irace), *times)
+
+
+def report(comparisons: Sequence[Comparison], args: argparse.Namespace) -> str:
+    """The Markdown table of every comparison."""
+    lines = [f'Our Iterated F-race against irace 3.5 (design seeds {args.seeds}; mission: '
+             f'{args.method} on {args.mission}, quality = mean score of the best on '
+             f'{args.post_eval} fresh seeds, higher is better; synthetic: true cost of the '
+             'best, lower is better). p: one-sided Wilcoxon rank-sum test of "ours is worse".',
+             '', '| problem | budget | designs | ours median | irace median | p | ours is | '
+                 'wall time irace / ours |',
+             '|---|---:|---:|---:|---:|---:|---|---:|']
+    return '\n'.join(lines + [c.row() for c in comparisons]) + '\n'
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the comparisons, print and write the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--problems', nargs='+', default=['synthetic', 'mission'],
+                        choices=['synthetic', 'mission'])
+    parser.add_argument('--budgets', type=int, nargs='+', default=[1000, 5000])
+    parser.add_argument('--seeds', default='1-10')
+    parser.add_argument('--method', default='maple')
+    parser.add_argument('--mission', default='foraging')
+    parser.add_argument('--jobs', type=int, default=2)
+    parser.add_argument('--post-eval', type=int, default=50)
+    parser.add_argument('--out', type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    harness, seeds = IraceHarness(), parse_seed_ranges(args.seeds)
+    comparisons = []
+    with LocalBackend(args.jobs) as pool:
+        problems = {'synthetic': (SyntheticProblem(), False),
+                    'mission': (MissionProblem(
+                        method_by_name(args.method, cached_mission(args.mission).objective.name),
+                        args.method, args.mission, pool, args.post_eval), True)}
+        for name in args.problems:
+            problem, higher = problems[name]
+            comparisons += [compare(name, problem, budget, seeds, harness, higher)
+                            for budget in args.budgets]
+    table = report(comparisons, args)
+    print(table, end='')
+    args.out.write_text(table)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
