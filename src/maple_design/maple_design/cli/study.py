@@ -20,7 +20,7 @@ import tempfile
 import time
 
 from maple_design.cli import race
-from maple_design.design.run_folder import RunConfig
+from maple_design.design.run_folder import DESIGN_SUBSTEPS, RunConfig
 from maple_design.episodes.batch_runner import EpisodeError
 from maple_design.episodes.process_pool import EpisodePool
 from maple_design.episodes.spec import EpisodeSpec
@@ -90,11 +90,16 @@ def study_folder(args: argparse.Namespace, request: StudyRequest) -> Path:
 
 
 def measured_throughput(plan: StudyPlan, pool: EpisodePool, batch_size: int) -> float:
-    """Return simulation runs per second on this machine with the pool's workers."""
+    """Return simulation runs per second on this machine with the pool's workers.
+
+    Measured at the design sub-steps, which nearly all of a study's runs play (the
+    assessments play the reference's).
+    """
     with tempfile.TemporaryDirectory() as scratch:
         mission = mission_file(plan, Path(scratch), plan.missions[0], SIMULATION)
         count = THROUGHPUT_EPISODES_PER_JOB * pool.jobs
-        specs = [EpisodeSpec(mission, seed, THROUGHPUT_SOFTWARE) for seed in range(count)]
+        specs = [EpisodeSpec(mission, seed, THROUGHPUT_SOFTWARE, substeps=DESIGN_SUBSTEPS)
+                 for seed in range(count)]
         pool.run(specs[:2 * pool.jobs], 1)  # start every worker and load the mission
         started = time.monotonic()
         pool.run(specs, batch_size)
