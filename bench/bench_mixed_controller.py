@@ -135,6 +135,18 @@ def vectorised_inputs_run(software: list[ControlSoftware],
     return run
 
 
+def whole_inputs_run(sequence: list[SensorReadings]) -> Callable[[], Commands]:
+    """Return a run of the input processing in one pass over the whole batch (breakdown only)."""
+    def run() -> Commands:
+        state = initial_input_state(sequence[0].num_episodes, NUM_ROBOTS)
+        for readings in sequence:
+            state = process_readings(readings, state, ids)[1]
+        return []
+
+    ids = np.arange(NUM_ROBOTS)
+    return run
+
+
 def object_inputs_run(per_robot: list[list[list[RobotReading]]]) -> Callable[[], Commands]:
     """Return a run of the per-robot input processing alone (`RobotSenses`)."""
     def run() -> Commands:
@@ -177,15 +189,18 @@ def whole_batch(software: list[ControlSoftware], sequence: list[SensorReadings],
     seeds = list(range(1, len(software) + 1))
     per_robot = [robot_readings(readings) for readings in sequence]
     work = len(software) * NUM_ROBOTS * len(sequence)
-    (fast, slow, fast_in, slow_in), (fast_out, slow_out, _, _) = best_of([
+    (fast, slow, fast_in, slow_in, whole_in), (fast_out, slow_out, *_) = best_of([
         partial(vectorised_run, software, seeds, sequence),
         partial(object_run, software, seeds, per_robot),
         partial(vectorised_inputs_run, software, sequence),
-        partial(object_inputs_run, per_robot)], repeats)
+        partial(object_inputs_run, per_robot),
+        partial(whole_inputs_run, sequence)], repeats)
     print(f'{"per robot-step":<26}{"vectorised":>14}{"objects":>14}{"ratio":>10}')
     print(report_row('whole controller', fast, slow, work))
     print(report_row('  input processing', fast_in, slow_in, work))
     print(report_row('  control software', fast - fast_in, slow - slow_in, work))
+    print(f'  (input processing in one whole-batch pass, as MixedController runs it: '
+          f'{1e6 * whole_in / work:.2f} us; the rest: {1e6 * (fast - whole_in) / work:.2f} us)')
     print(f'{"robot-steps/s":<26}{work / fast:>14,.0f}{work / slow:>14,.0f}')
     print(f'equal bit for bit: {identical(fast_out, slow_out)} ({work:,} robot-steps, '
           'linear and angular velocity)')

@@ -115,6 +115,14 @@ def initial_input_state(num_episodes: int, num_robots: int) -> InputState:
     return InputState(ground_history=ground, rab_history_x=rab_x, rab_history_y=rab_y)
 
 
+def _count(flags: BoolArray) -> FloatArray:
+    """Return how many flags are set along the last axis, as float64 (exact: small counts).
+
+    A matrix-vector product: faster than a reduction over many short rows.
+    """
+    return flags @ np.ones(flags.shape[-1])
+
+
 def proximity_input(proximity: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Return RM1.2's proximity input: min(|vector sum|, 1) and the sum's angle (facts a.0).
 
@@ -138,8 +146,9 @@ def light_input(light: FloatArray) -> tuple[FloatArray, FloatArray]:
         (value, angle_rad): (...) float64 in {0, 1}; the angle of the vector sum of the
         readings where the value is 1, else 0.
     """
-    seen = (light > LIGHT_THRESHOLD).any(axis=-1)
-    _, angle = to_polar(*vector_sum(light, LABEL_ANGLES_RAD))
+    seen = _count(light > LIGHT_THRESHOLD) > 0.0
+    x, y = vector_sum(light, LABEL_ANGLES_RAD)
+    angle = np.arctan2(y, x)  # the angle of `to_polar`
     return seen.astype(np.float64), np.where(seen, angle, 0.0)
 
 
@@ -170,8 +179,8 @@ def floor_value(ground_history: FloatArray) -> FloatArray:
     Returns:
         (...) float64 in {0, 0.5, 1}.
     """
-    black = (ground_history < GROUND_BLACK_BELOW).sum(axis=-1) > GROUND_MAJORITY_ABOVE
-    white = (ground_history > GROUND_WHITE_ABOVE).sum(axis=-1) > GROUND_MAJORITY_ABOVE
+    black = _count(ground_history < GROUND_BLACK_BELOW) > GROUND_MAJORITY_ABOVE
+    white = _count(ground_history > GROUND_WHITE_ABOVE) > GROUND_MAJORITY_ABOVE
     return np.where(black, FLOOR_BLACK, np.where(white, FLOOR_WHITE, FLOOR_GRAY))
 
 
@@ -206,10 +215,18 @@ def message_attraction(
     Returns:
         (x, y): two (B, N) float64 arrays.
     """
+    received = np.flatnonzero(readings.rab_received)
+    bearing = np.take(readings.rab_bearing_rad, received)
     with np.errstate(divide='ignore'):
-        weight = np.where(accepted, 1.0 / (1.0 + readings.rab_range_cm), 0.0)
-    x, y = vector_sum(weight, readings.rab_bearing_rad)
-    return x, y
+        weight = np.where(np.take(accepted, received),
+                          1.0 / (1.0 + np.take(readings.rab_range_cm, received)), 0.0)
+    # Without a message the weight is 0 and the bearing +-0 (the readings guarantee it), so
+    # the terms there are 0 * cos(+-0) = 0 and 0 * sin(+-0) = the bearing itself.
+    x = np.zeros(readings.rab_bearing_rad.shape)
+    np.put(x, received, weight * np.cos(bearing))
+    y = readings.rab_bearing_rad.copy()
+    np.put(y, received, weight * np.sin(bearing))
+    return x.sum(axis=-1), y.sum(axis=-1)
 
 
 def _push_window(history: FloatArray, latest: FloatArray) -> FloatArray:
@@ -236,7 +253,7 @@ def check_robot_ids(robot_ids: ArrayLike, num_episodes: int, num_robots: int) ->
     if ids.dtype.kind not in 'iu':
         raise ReadingsError(f'robot_ids: expected integers, got {ids.dtype}')
     try:
-        return np.broadcast_to(ids.astype(np.int64), (num_episodes, num_robots))
+        return np.broadcast_to(ids.astype(np.int64, copy=False), (num_episodes, num_robots))
     except ValueError:
         raise ReadingsError(
             f'robot_ids: shape {ids.shape} does not broadcast to '
@@ -271,7 +288,8 @@ def process_readings(
     inputs = ModuleInputs(
         proximity_value=proximity_value, proximity_angle_rad=proximity_angle,
         light_value=light_value, light_angle_rad=light_angle,
-        floor=floor_value(ground_history), neighbour_count=accepted.sum(axis=-1, dtype=np.int64),
+        floor=floor_value(ground_history),
+        neighbour_count=_count(accepted).astype(np.int64),
         attraction_x=rab_x.sum(axis=-1), attraction_y=rab_y.sum(axis=-1))
     new_state = InputState(ground_history=ground_history, rab_history_x=rab_x,
                            rab_history_y=rab_y)

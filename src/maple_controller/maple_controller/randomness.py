@@ -8,6 +8,7 @@ controller node therefore draw the same numbers for the same robot and step.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import enum
 import numbers
 
@@ -215,3 +216,94 @@ def uniform_streams(seed: ArrayLike, streams: ArrayLike, robot: ArrayLike, step:
         float64 array in [0, 1), element for element equal to `uniform(seed, stream, ...)`.
     """
     return uniform_from_keys(stream_keys(seed, streams, robot), step, draw)
+
+
+def step_keys(keys: NDArray[np.uint64], step: ArrayLike) -> NDArray[np.uint64]:
+    """Return the hash state fixed by (seed, stream, robot, step): the third round of four.
+
+    Args:
+        keys: uint64 keys from `stream_keys`.
+        step: control step(s), non-negative integers.
+
+    Returns:
+        uint64 array shaped like the broadcast of keys and step.
+    """
+    with np.errstate(over='ignore'):
+        return _mix(np.asarray(keys, dtype=np.uint64) ^ (_counter('step', step) * _KEY_STEP))
+
+
+def uniform_from_step_keys(keys: NDArray[np.uint64], draw: ArrayLike = 0) -> NDArray[np.float64]:
+    """Return `uniform` from `step_keys` output, finishing the last round.
+
+    Args:
+        keys: uint64 keys from `step_keys`.
+        draw: draw index(es), non-negative integers.
+
+    Returns:
+        float64 array in [0, 1) shaped like the broadcast of keys and draw, equal bit for bit
+        to `uniform(seed, stream, robot, step, draw)` for the keys' (seed, stream, robot, step).
+    """
+    with np.errstate(over='ignore'):
+        bits = _mix(keys ^ (_counter('draw', draw) * _KEY_DRAW + _GOLDEN))
+    return (bits >> np.uint64(11)).astype(np.float64) * _TWO_TO_MINUS_53
+
+
+@dataclass(frozen=True, eq=False)
+class StepDraws:
+    """The keyed draws of one control step for the (B, N) robots of a batch, on a few streams.
+
+    Holds `step_keys` (three of the four rounds of `random_bits`) for every robot and stream,
+    so that each draw of the step costs the last round only (`uniform_from_step_keys`).
+
+    Attributes:
+        streams: the streams held, in the order of `keys`.
+        keys: (S, B, N) uint64.
+    """
+
+    streams: tuple[Stream, ...]
+    keys: NDArray[np.uint64]
+
+    def keys_of(self, stream: Stream) -> NDArray[np.uint64]:
+        """Return the (B, N) step keys of one of the streams held."""
+        return self.keys[self.streams.index(stream)]
+
+
+@dataclass(frozen=True, eq=False)
+class EpisodeKeys:
+    """The `stream_keys` of the (B, N) robots of a batch for a few streams, fixed per episode.
+
+    Attributes:
+        streams: the streams held, in the order of `keys`.
+        keys: (S, B, N) uint64.
+    """
+
+    streams: tuple[Stream, ...]
+    keys: NDArray[np.uint64]
+
+    @classmethod
+    def of(cls, seeds: ArrayLike, robot_ids: ArrayLike, streams: tuple[Stream, ...]
+           ) -> EpisodeKeys:
+        """Key the robots of a batch.
+
+        Args:
+            seeds: (B,) episode seeds, integers in [0, 2**64 - 1].
+            robot_ids: (B, N) robot ids, non-negative integers.
+            streams: the streams to key.
+
+        Returns:
+            The keys, (S, B, N).
+        """
+        stream_values = np.array([int(stream) for stream in streams], dtype=np.int64)
+        keys = stream_keys(np.asarray(seeds, dtype=np.uint64)[None, :, None],
+                           stream_values[:, None, None], np.asarray(robot_ids)[None])
+        return cls(tuple(streams), keys)
+
+    def at_step(self, step: int) -> StepDraws:
+        """Return the draws of one control step (the step round done for every robot)."""
+        return StepDraws(self.streams, step_keys(self.keys, step))
+
+
+def step_draws(seeds: ArrayLike, robot_ids: ArrayLike, step: int,
+               streams: tuple[Stream, ...]) -> StepDraws:
+    """Return `EpisodeKeys.of(seeds, robot_ids, streams).at_step(step)`."""
+    return EpisodeKeys.of(seeds, robot_ids, streams).at_step(step)

@@ -67,6 +67,8 @@ class TreeLevel:
         carries_on_success: (L,) bool, a sequence (moves on when a child succeeds); a
             selector moves on when a child fails.
         negation: (L,) bool, a negation decorator (one child).
+        has_memory: some node of the level remembers.
+        has_negation: some node of the level is a negation.
     """
 
     episode: IntArray
@@ -76,6 +78,21 @@ class TreeLevel:
     remembers: BoolArray
     carries_on_success: BoolArray
     negation: BoolArray
+    has_memory: bool
+    has_negation: bool
+
+
+@dataclass(frozen=True, eq=False)
+class TreeLeaves:
+    """The leaves of one kind (conditions, or actions) over a batch of trees.
+
+    Attributes:
+        episode: (L,) int64, the episode each leaf belongs to.
+        node: (L,) int64, its node index (preorder) in that episode's tree.
+    """
+
+    episode: IntArray
+    node: IntArray
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,6 +114,9 @@ class CompiledTrees:
         success_probability: (B, M + 1) float64, rho of actions, 0 elsewhere.
         levels: the control-flow nodes by depth, root level first.
         paths: per episode, each node's path as `tree_tick` names it ('root.children[0]').
+        conditions: every condition leaf of the batch.
+        actions: every action leaf of the batch.
+        explorations: every action leaf of the batch that runs exploration.
     """
 
     node_type: IntArray
@@ -107,6 +127,9 @@ class CompiledTrees:
     success_probability: FloatArray
     levels: tuple[TreeLevel, ...]
     paths: tuple[tuple[str, ...], ...]
+    conditions: TreeLeaves
+    actions: TreeLeaves
+    explorations: TreeLeaves
 
     @property
     def num_episodes(self) -> int:
@@ -224,6 +247,7 @@ def _level(rows: list[tuple[int, int, _FlatNode]], width: int, sink: int) -> Tre
     for row, (_, _, flat) in enumerate(rows):
         children[row, :len(flat.children)] = flat.children
     kinds = [node_type(flat.node) for _, _, flat in rows]
+    negations = [isinstance(f.node, Negation) for _, _, f in rows]
     return TreeLevel(
         episode=_frozen(np.array([e for e, _, _ in rows], dtype=np.int64)),
         node=_frozen(np.array([j for _, j, _ in rows], dtype=np.int64)),
@@ -232,8 +256,8 @@ def _level(rows: list[tuple[int, int, _FlatNode]], width: int, sink: int) -> Tre
         remembers=_frozen(np.array([k in MEMORY_NODE_TYPES for k in kinds], dtype=np.bool_)),
         carries_on_success=_frozen(np.array([k in SEQUENCE_NODE_TYPES for k in kinds],
                                             dtype=np.bool_)),
-        negation=_frozen(np.array([isinstance(f.node, Negation) for _, _, f in rows],
-                                  dtype=np.bool_)))
+        negation=_frozen(np.array(negations, dtype=np.bool_)),
+        has_memory=any(k in MEMORY_NODE_TYPES for k in kinds), has_negation=any(negations))
 
 
 def _tree_levels(flats: list[tuple[_FlatNode, ...]], sink: int) -> tuple[TreeLevel, ...]:
@@ -245,6 +269,11 @@ def _tree_levels(flats: list[tuple[_FlatNode, ...]], sink: int) -> tuple[TreeLev
             if node_type(entry.node) in CONTROL_NODE_TYPES:
                 rows[entry.depth].append((episode, index, entry))
     return tuple(_level(level_rows, width, sink) for level_rows in rows if level_rows)
+
+
+def _leaves(selected: BoolArray) -> TreeLeaves:
+    episode, node = np.nonzero(selected)
+    return TreeLeaves(_frozen(episode.astype(np.int64)), _frozen(node.astype(np.int64)))
 
 
 def compile_trees(trees: Sequence[BehaviourTree]) -> CompiledTrees:
@@ -272,7 +301,11 @@ def compile_trees(trees: Sequence[BehaviourTree]) -> CompiledTrees:
     return CompiledTrees(
         node_type=_frozen(node_types), module=_frozen(modules), parameter=parameter, p=p, w=w,
         success_probability=rho, levels=_tree_levels(flats, sink),
-        paths=tuple(tuple(entry.path for entry in flat) for flat in flats))
+        paths=tuple(tuple(entry.path for entry in flat) for flat in flats),
+        conditions=_leaves(node_types == NodeType.CONDITION),
+        actions=_leaves(node_types == NodeType.ACTION),
+        explorations=_leaves((node_types == NodeType.ACTION)
+                             & (modules == Behaviour.EXPLORATION)))
 
 
 def _fill_state(tables: dict[str, NDArray], episode: int, index: int, state: State) -> None:

@@ -6,7 +6,8 @@ readings history, step): every random draw is keyed by (seed, robot id, step, sl
 every computation is elementwise over robots. So a batch of B episodes equals B runs of 1,
 and one robot driven alone (B = N = 1 with its robot id, as a ROS controller node that
 hosts one robot does) equals that robot inside its batch, bit for bit. A batch may mix
-trees, PFSMs and networks: each kind then runs as its own sub-batch (`MixedController`).
+trees, PFSMs and networks: each kind then runs as its own sub-batch (`MixedController`),
+sharing the elementwise passes (input processing, behaviours) with the others.
 """
 
 from __future__ import annotations
@@ -29,11 +30,17 @@ from maple_controller.execution.compiled import (
 )
 from maple_controller.execution.fsm_executor import (
     initial_machine_state,
+    MACHINE_STREAMS,
     MachineState,
-    step_machines,
+    plan_step,
 )
-from maple_controller.execution.network_executor import step_networks
-from maple_controller.execution.tree_executor import initial_tree_state, tick_trees, TreeState
+from maple_controller.execution.network_executor import RawSensors, step_networks
+from maple_controller.execution.tree_executor import (
+    initial_tree_state,
+    plan_tick,
+    TREE_STREAMS,
+    TreeState,
+)
 from maple_controller.input_processing import (
     check_robot_ids,
     initial_input_state,
@@ -41,9 +48,16 @@ from maple_controller.input_processing import (
     ModuleInputs,
     process_readings,
 )
+from maple_controller.modules.behaviours import (
+    BehaviourCall,
+    BehaviourOutput,
+    concatenate_calls,
+    run_behaviour_call,
+    split_output,
+)
 from maple_controller.modules.catalogue import DEFAULT_PROFILE_NAME, ModuleProfile, profile_by_name
-from maple_controller.randomness import check_seed
-from maple_controller.reference_model import READINGS_FIELDS, SensorReadings, WheelCommand
+from maple_controller.randomness import check_seed, EpisodeKeys, StepDraws, Stream
+from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
 from maple_controller.software.behavior_tree import BehaviourTree
 from maple_controller.software.neural_network import NeuralNetwork
@@ -78,34 +92,60 @@ class Controller(Protocol):
         """
 
 
+@dataclass(frozen=True, eq=False)
+class StepPlan:
+    """An executor's step up to its behaviours: run `call` (if any), then `finish` its output.
+
+    Attributes:
+        call: the (B, N) behaviours to run (one per robot), or None (networks run none).
+        finish: turns the call's output (None without a call) into the (B, N, 2) wheel
+            speeds and the executor's new state.
+    """
+
+    call: BehaviourCall | None
+    finish: Callable[[BehaviourOutput | None], tuple[FloatArray, ExecutorState]]
+
+
 @dataclass(frozen=True)
 class _Executor:
     initial: Callable[..., ExecutorState]
-    step: Callable[..., tuple[FloatArray, ExecutorState]]
+    plan: Callable[..., StepPlan]
+    streams: tuple[Stream, ...]
 
 
-def _network_step(compiled: CompiledNetworks, readings: SensorReadings, inputs: ModuleInputs,
-                  state: ExecutorState, *keys: object) -> tuple[FloatArray, ExecutorState]:
-    return step_networks(compiled, readings, inputs), None
+def _network_plan(compiled: CompiledNetworks, readings: RawSensors, inputs: ModuleInputs,
+                  state: ExecutorState, draws: StepDraws | None,
+                  profile: ModuleProfile) -> StepPlan:
+    wheels = step_networks(compiled, readings, inputs)
+    return StepPlan(None, lambda _: (wheels, None))
 
 
-def _tree_step(compiled: CompiledTrees, readings: SensorReadings, inputs: ModuleInputs,
-               state: TreeState, *keys: object) -> tuple[FloatArray, ExecutorState]:
-    return tick_trees(compiled, inputs, state, *keys)
+def _tree_plan(compiled: CompiledTrees, readings: RawSensors, inputs: ModuleInputs,
+               state: TreeState, draws: StepDraws, profile: ModuleProfile) -> StepPlan:
+    call, new_state = plan_tick(compiled, inputs, state, draws, profile)
+    return StepPlan(call, lambda output: (_ran(output).wheel_speeds_m_s, new_state))
 
 
-def _machine_step(compiled: CompiledStateMachines, readings: SensorReadings,
-                  inputs: ModuleInputs, state: MachineState,
-                  *keys: object) -> tuple[FloatArray, ExecutorState]:
-    return step_machines(compiled, inputs, state, *keys)
+def _machine_plan(compiled: CompiledStateMachines, readings: RawSensors,
+                  inputs: ModuleInputs, state: MachineState, draws: StepDraws,
+                  profile: ModuleProfile) -> StepPlan:
+    call, current, entering = plan_step(compiled, inputs, state, draws, profile)
+    return StepPlan(call, lambda output: (
+        _ran(output).wheel_speeds_m_s, MachineState(current, entering, _ran(output).state)))
+
+
+def _ran(output: BehaviourOutput | None) -> BehaviourOutput:
+    if output is None:
+        raise ControllerError('a behaviour call was planned but not run')
+    return output
 
 
 def _executor(compiled: CompiledSoftware) -> _Executor:
     if isinstance(compiled, CompiledNetworks):
-        return _Executor(lambda _compiled, _robots: None, _network_step)
+        return _Executor(lambda _compiled, _robots: None, _network_plan, ())
     if isinstance(compiled, CompiledStateMachines):
-        return _Executor(initial_machine_state, _machine_step)
-    return _Executor(initial_tree_state, _tree_step)
+        return _Executor(initial_machine_state, _machine_plan, MACHINE_STREAMS)
+    return _Executor(initial_tree_state, _tree_plan, TREE_STREAMS)
 
 
 def _check_seeds(seeds: Sequence[int], num_episodes: int) -> NDArray[np.uint64]:
@@ -125,7 +165,7 @@ def _check_ids(robot_ids: ArrayLike | None, shape: tuple[int, int]) -> IntArray:
         raise ControllerError(str(error)) from None
     if (checked < 0).any():
         raise ControllerError('robot_ids: expected non-negative integers')
-    return np.ascontiguousarray(checked)
+    return np.array(checked, dtype=np.int64)  # a copy: never a view of the caller's ids
 
 
 def _check_step(readings: SensorReadings, step: int, expected: tuple[int, int]) -> None:
@@ -152,7 +192,7 @@ class BatchController:
             raise ControllerError(f'num_robots: expected an integer >= 1, got {num_robots!r}')
         self._compiled, self._profile, self._num_robots = compiled, profile, int(num_robots)
         self._executor = _executor(compiled)
-        self._episode: tuple[NDArray[np.uint64], IntArray, InputState, ExecutorState] | None
+        self._episode: tuple[EpisodeKeys, IntArray, InputState, ExecutorState] | None
         self._episode = None
 
     @property
@@ -165,6 +205,16 @@ class BatchController:
         """N."""
         return self._num_robots
 
+    @property
+    def profile(self) -> ModuleProfile:
+        """The module profile."""
+        return self._profile
+
+    @property
+    def reads_sensors(self) -> bool:
+        """The software reads raw readings besides the module inputs (networks do)."""
+        return isinstance(self._compiled, CompiledNetworks)
+
     def reset(self, seeds: Sequence[int], robot_ids: ArrayLike | None = None) -> None:
         """Start new episodes; see `Controller.reset`.
 
@@ -175,7 +225,8 @@ class BatchController:
         shape = (self.num_episodes, self.num_robots)
         checked_seeds = _check_seeds(seeds, shape[0])
         checked_ids = _check_ids(robot_ids, shape)
-        self._episode = (checked_seeds, checked_ids, initial_input_state(*shape),
+        keys = EpisodeKeys.of(checked_seeds, checked_ids, self._executor.streams)
+        self._episode = (keys, checked_ids, initial_input_state(*shape),
                          self._executor.initial(self._compiled, shape[1]))
 
     def step(self, readings: SensorReadings, step: int) -> WheelCommand:
@@ -185,22 +236,78 @@ class BatchController:
             ControllerError: before `reset`, on readings of another (B, N) shape, or on a
                 step that is not an integer >= 0.
         """
+        _check_step(readings, step, (self.num_episodes, self.num_robots))
+        keys, ids, input_state, state = self._started()
+        inputs, input_state = process_readings(readings, input_state, ids)
+        self._episode = (keys, ids, input_state, state)
+        return WheelCommand.from_wheel_speeds(self.control(readings, inputs, int(step)))
+
+    def control(self, sensors: RawSensors, inputs: ModuleInputs, step: int) -> FloatArray:
+        """Run the control software one step on inputs already processed; return the wheels.
+
+        Args:
+            sensors: this step's raw proximity, light and ground readings of the (B, N) robots.
+            inputs: this step's (B, N) module inputs (`process_readings`).
+            step: the control step, checked by the caller.
+
+        Returns:
+            (B, N, 2) float64 [left, right] wheel speeds in m/s.
+
+        Raises:
+            ControllerError: before `reset`.
+        """
+        plan = self.plan(sensors, inputs, step)
+        output = None if plan.call is None else run_behaviour_call(plan.call, inputs,
+                                                                   self._profile)
+        return plan.finish(output)[0]
+
+    def plan(self, sensors: RawSensors, inputs: ModuleInputs, step: int) -> StepPlan:
+        """Plan one step as `control` does, up to the behaviours; `finish` stores the state.
+
+        The caller runs the plan's call (alone, or concatenated with other batches' calls:
+        behaviours are elementwise over robots) and passes its output to `finish`.
+
+        Raises:
+            ControllerError: before `reset`.
+        """
+        keys, ids, input_state, state = self._started()
+        draws = keys.at_step(step) if keys.streams else None
+        plan = self._executor.plan(self._compiled, sensors, inputs, state, draws, self._profile)
+
+        def finish(output: BehaviourOutput | None) -> tuple[FloatArray, ExecutorState]:
+            wheels, new_state = plan.finish(output)
+            self._episode = (keys, ids, input_state, new_state)
+            return wheels, new_state
+
+        return StepPlan(plan.call, finish)
+
+    def _started(self) -> tuple[EpisodeKeys, IntArray, InputState, ExecutorState]:
         if self._episode is None:
             raise ControllerError('step: call reset(seeds) first')
-        _check_step(readings, step, (self.num_episodes, self.num_robots))
-        seeds, ids, input_state, state = self._episode
-        inputs, input_state = process_readings(readings, input_state, ids)
-        wheels, state = self._executor.step(
-            self._compiled, readings, inputs, state, seeds, ids, int(step), self._profile)
-        self._episode = (seeds, ids, input_state, state)
-        return WheelCommand.from_wheel_speeds(wheels)
+        return self._episode
+
+
+@dataclass(frozen=True, eq=False)
+class _Sensors:
+    """The raw readings the networks read, of some episodes of a batch."""
+
+    proximity: FloatArray
+    light: FloatArray
+    ground: FloatArray
+
+
+def _sensors_of(readings: SensorReadings, episodes: IntArray) -> _Sensors:
+    return _Sensors(readings.proximity[episodes], readings.light[episodes],
+                    readings.ground[episodes])
 
 
 class MixedController:
     """A `Controller` for a batch that mixes kinds: one `BatchController` per kind.
 
     Each kind's episodes run as their own batch (which equals running them separately), and
-    the commands are put back in episode order.
+    the commands are put back in episode order. What is elementwise over robots runs once
+    for the whole batch: the input processing, and the behaviours (the trees' drivers and
+    the PFSMs' current states, concatenated into one `run_behaviour_call`).
 
     Args:
         groups: (episodes, controller) per kind: the (K,) int64 indices of the episodes of
@@ -213,6 +320,7 @@ class MixedController:
                  num_robots: int) -> None:
         self._groups = tuple(groups)
         self._shape = (num_episodes, num_robots)
+        self._inputs: tuple[IntArray, InputState] | None = None
 
     @property
     def num_episodes(self) -> int:
@@ -231,17 +339,39 @@ class MixedController:
         for episodes, controller in self._groups:
             controller.reset([int(seed) for seed in checked_seeds[episodes]],
                              checked_ids[episodes])
+        self._inputs = (checked_ids, initial_input_state(*self._shape))
 
     def step(self, readings: SensorReadings, step: int) -> WheelCommand:
-        """Return the wheel command for this step; see `BatchController.step`."""
+        """Return the wheel command for this step; see `BatchController.step`.
+
+        The input processing runs once over the whole batch (it is elementwise over robots),
+        then each kind's controller runs on its episodes' inputs.
+        """
         _check_step(readings, step, self._shape)
-        linear, angular = np.zeros(self._shape), np.zeros(self._shape)
-        for episodes, controller in self._groups:
-            part = SensorReadings(**{name: getattr(readings, name)[episodes]
-                                     for name in READINGS_FIELDS})
-            command = controller.step(part, step)
-            linear[episodes], angular[episodes] = command.linear_m_s, command.angular_rad_s
-        return WheelCommand(linear_m_s=linear, angular_rad_s=angular)
+        if self._inputs is None:
+            raise ControllerError('step: call reset(seeds) first')
+        ids, input_state = self._inputs
+        inputs, input_state = process_readings(readings, input_state, ids)
+        self._inputs = (ids, input_state)
+        plans = [(episodes, controller.plan(
+            _sensors_of(readings, episodes) if controller.reads_sensors else readings,
+            inputs.take(episodes), int(step))) for episodes, controller in self._groups]
+        outputs = self._run_calls(inputs, [(episodes, plan.call) for episodes, plan in plans
+                                           if plan.call is not None])
+        wheels = np.zeros((*self._shape, 2))
+        for episodes, plan in plans:
+            wheels[episodes] = plan.finish(outputs.pop(0) if plan.call is not None else None)[0]
+        return WheelCommand.from_wheel_speeds(wheels)
+
+    def _run_calls(self, inputs: ModuleInputs, calls: list[tuple[IntArray, BehaviourCall]]
+                   ) -> list[BehaviourOutput]:
+        """Run the behaviour calls of every kind in one pass; return each one's output."""
+        if not calls:
+            return []
+        rows = np.concatenate([episodes for episodes, _ in calls])
+        output = run_behaviour_call(concatenate_calls([call for _, call in calls]),
+                                    inputs.take(rows), self._groups[0][1].profile)
+        return split_output(output, [len(episodes) for episodes, _ in calls])
 
 
 def make_controller(software: Sequence[ControlSoftware], profile_name: str = DEFAULT_PROFILE_NAME,

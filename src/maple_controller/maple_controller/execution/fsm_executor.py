@@ -6,10 +6,10 @@ random order and the first that fires moves the robot, whose new state's behavio
 the next step. The order is a keyed permutation: transition slot t gets the key
 `uniform(seed, Stream.TRANSITION_ORDER, robot, step, t)` and the slots are tested in
 increasing key order (the order of `transition_order`), so "first true in that order" is
-"the true transition with the smallest key". Each condition module is evaluated once per
-step over the (robot, transition) pairs of testing robots that use it, with draw slot
-state * 4 + transition; a transition after the first true one is evaluated too, but its
-keyed draw cannot change anything.
+"the true transition with the smallest key". Every transition slot of every robot's
+current state is evaluated in one table-driven pass (each by its own condition code), with
+draw slot state * 4 + transition; a transition after the first true one, or of a robot
+that does not test this step, is evaluated too, but its keyed draw cannot change anything.
 """
 
 from __future__ import annotations
@@ -22,19 +22,32 @@ from numpy.typing import NDArray
 from maple_controller.execution.compiled import CompiledStateMachines, IntArray
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import (
-    behaviour_function,
+    BehaviourCall,
     BehaviourState,
     initial_behaviour_state,
     reset_behaviour_state,
+    run_behaviour_call,
 )
-from maple_controller.modules.catalogue import Behaviour, Condition, ModuleProfile
-from maple_controller.modules.conditions import evaluate_condition
-from maple_controller.randomness import Stream, uniform
+from maple_controller.modules.catalogue import ModuleProfile
+from maple_controller.modules.conditions import condition_probability
+from maple_controller.randomness import (
+    step_draws,
+    StepDraws,
+    Stream,
+    uniform,
+    uniform_from_step_keys,
+)
 from maple_controller.software.state_machine import MAX_TRANSITIONS
 from maple_controller.validation import BoolArray, FloatArray
 
 NO_TRANSITION = -1
 """`choose_transition`'s answer where no transition fires."""
+
+MACHINE_STREAMS = (Stream.CONDITION_PROBABILITY, Stream.TRANSITION_ORDER,
+                   Stream.EXPLORATION_TURN_STEPS)
+"""The streams a step draws on."""
+
+_CONDITION_STREAM, _ORDER_STREAM, _TURN_STREAM = MACHINE_STREAMS
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,21 +122,14 @@ def _current_table(table: NDArray, current: IntArray) -> NDArray:
     return table[episodes, current]
 
 
-def _tested_pairs(machines: CompiledStateMachines,
-                  state: MachineState) -> tuple[IntArray, IntArray, IntArray]:
-    """Return (episode, robot, slot) of the transitions tested this step (not on entry)."""
-    counts = _current_table(machines.num_transitions, state.current)
-    slots = np.arange(machines.condition.shape[-1])
-    tested = (slots < counts[..., None]) & ~state.entering[..., None]
-    episode, robot, slot = np.nonzero(tested)
-    return episode, robot, slot
-
-
 def fired_transitions(
     machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
     seeds: NDArray[np.uint64], robot_ids: IntArray, step: int, profile: ModuleProfile,
 ) -> tuple[BoolArray, FloatArray]:
     """Evaluate the current state's transitions of every robot that tests them this step.
+
+    Every transition slot of every robot's current state is evaluated in one table-driven
+    pass (each by its own condition code); only the tested ones keep their outcome and key.
 
     Args:
         machines: the compiled batch.
@@ -138,31 +144,35 @@ def fired_transitions(
         (fired, keys): (B, N, T) bool, the transition fired (False on entry steps and for
         absent transitions), and (B, N, T) float64 order keys (inf where not tested).
     """
-    episode, robot, slot = _tested_pairs(machines, state)
-    shape = (*state.current.shape, machines.condition.shape[-1])
-    fired = np.zeros(shape, dtype=np.bool_)
-    keys = np.full(shape, np.inf)
-    keys[episode, robot, slot] = transition_keys(
-        seeds[episode], robot_ids[episode, robot], step, slot)
-    source = state.current[episode, robot]
-    codes = machines.condition[episode, source, slot]
-    p, w = machines.p[episode, source, slot], machines.w[episode, source, slot]
-    draws = source * MAX_TRANSITIONS + slot
-    for code in Condition:
-        uses = codes == code
-        if uses.any():
-            pick = (episode[uses], robot[uses])
-            fired[(*pick, slot[uses])] = evaluate_condition(
-                code, inputs.take(pick), p[uses], w[uses], seeds[pick[0]], robot_ids[pick],
-                step, draws[uses], profile)
-    return fired, keys
+    draws = step_draws(seeds, robot_ids, step, MACHINE_STREAMS)
+    return keyed_fired_transitions(machines, inputs, state, draws, profile)
+
+
+def keyed_fired_transitions(
+    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
+    draws: StepDraws, profile: ModuleProfile,
+) -> tuple[BoolArray, FloatArray]:
+    """Return `fired_transitions` with this step's draws keyed already (`MACHINE_STREAMS`)."""
+    counts = _current_table(machines.num_transitions, state.current)
+    slots = np.arange(machines.condition.shape[-1])
+    tested = (slots < counts[..., None]) & ~state.entering[..., None]
+    if not tested.any():
+        return tested, np.full(tested.shape, np.inf)
+    order = uniform_from_step_keys(draws.keys_of(_ORDER_STREAM)[..., None], slots)
+    current = state.current
+    probability = condition_probability(
+        _current_table(machines.condition, current), inputs.take((Ellipsis, None)),
+        _current_table(machines.p, current), _current_table(machines.w, current), profile)
+    draw = uniform_from_step_keys(draws.keys_of(_CONDITION_STREAM)[..., None],
+                                  current[..., None] * MAX_TRANSITIONS + slots)
+    return tested & (draw < probability), np.where(tested, order, np.inf)
 
 
 def run_behaviours(
     machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
     seeds: NDArray[np.uint64], robot_ids: IntArray, step: int, profile: ModuleProfile,
 ) -> tuple[FloatArray, BehaviourState]:
-    """Run each behaviour once over the robots whose current state uses it.
+    """Run every robot's current behaviour, all behaviours in one table-driven pass.
 
     The behaviour state is reset first where the robot enters its state this step.
 
@@ -178,23 +188,18 @@ def run_behaviours(
     Returns:
         (B, N, 2) float64 [left, right] wheel speeds in m/s, and the new behaviour state.
     """
-    behaviour_state = reset_behaviour_state(state.behaviour, state.entering)
-    codes = _current_table(machines.behaviour, state.current)
-    parameters = _current_table(machines.parameter, state.current)
-    wheels = np.zeros((*codes.shape, 2))
-    turn_steps_left = behaviour_state.turn_steps_left.copy()
-    turn_left = behaviour_state.turn_left.copy()
-    for behaviour in Behaviour:
-        pick = np.nonzero(codes == behaviour)
-        if not pick[0].size:
-            continue
-        output = behaviour_function(behaviour)(
-            inputs.take(pick), parameters[pick], behaviour_state.take(pick), seeds[pick[0]],
-            robot_ids[pick], step, profile)
-        wheels[pick] = output.wheel_speeds_m_s
-        turn_steps_left[pick] = output.state.turn_steps_left
-        turn_left[pick] = output.state.turn_left
-    return wheels, BehaviourState(turn_steps_left, turn_left)
+    draws = step_draws(seeds, robot_ids, step, MACHINE_STREAMS)
+    output = run_behaviour_call(behaviour_call(machines, state, draws), inputs, profile)
+    return output.wheel_speeds_m_s, output.state
+
+
+def behaviour_call(machines: CompiledStateMachines, state: MachineState,
+                   draws: StepDraws) -> BehaviourCall:
+    """Return the (B, N) call of every robot's current behaviour (reset on entry steps)."""
+    return BehaviourCall(_current_table(machines.behaviour, state.current),
+                         _current_table(machines.parameter, state.current),
+                         reset_behaviour_state(state.behaviour, state.entering),
+                         draws.keys_of(_TURN_STREAM))
 
 
 def step_machines(
@@ -215,10 +220,32 @@ def step_machines(
     Returns:
         (B, N, 2) float64 [left, right] wheel speeds in m/s, and the new state.
     """
-    wheels, behaviour = run_behaviours(machines, inputs, state, seeds, robot_ids, step, profile)
-    fired, keys = fired_transitions(machines, inputs, state, seeds, robot_ids, step, profile)
+    draws = step_draws(seeds, robot_ids, step, MACHINE_STREAMS)
+    return keyed_step_machines(machines, inputs, state, draws, profile)
+
+
+def keyed_step_machines(
+    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
+    draws: StepDraws, profile: ModuleProfile,
+) -> tuple[FloatArray, MachineState]:
+    """Return `step_machines` with this step's draws keyed already (`MACHINE_STREAMS`)."""
+    call, current, entering = plan_step(machines, inputs, state, draws, profile)
+    output = run_behaviour_call(call, inputs, profile)
+    return output.wheel_speeds_m_s, MachineState(current, entering, output.state)
+
+
+def plan_step(
+    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
+    draws: StepDraws, profile: ModuleProfile,
+) -> tuple[BehaviourCall, IntArray, BoolArray]:
+    """Return a step but for its behaviours: their (B, N) call, the next states, the entries.
+
+    The wheels and the behaviour state are the call's output (`run_behaviour_call`), which
+    the caller may run together with other batches' calls.
+    """
+    fired, keys = keyed_fired_transitions(machines, inputs, state, draws, profile)
     chosen = choose_transition(fired, keys)
     moves = chosen != NO_TRANSITION
     targets = np.take_along_axis(_current_table(machines.target, state.current),
                                  np.maximum(chosen, 0)[..., None], axis=-1)[..., 0]
-    return wheels, MachineState(np.where(moves, targets, state.current), moves, behaviour)
+    return behaviour_call(machines, state, draws), np.where(moves, targets, state.current), moves

@@ -21,17 +21,33 @@ mapped linearly from [0, 1] to [-0.12, 0.12] m/s: v = 0.24 s - 0.12. Left wheel 
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
 from maple_controller.execution.compiled import CompiledNetworks
 from maple_controller.input_processing import ModuleInputs
-from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S, SensorReadings
-from maple_controller.software.neural_network import NUM_INPUTS
+from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
 from maple_controller.validation import FloatArray
 
 PROJECTION_ANGLES_RAD: tuple[float, ...] = tuple(math.pi * (2 * k + 1) / 4 for k in range(4))
 """Directions of the four unit vectors V_d is projected on."""
+
+
+class RawSensors(Protocol):
+    """The raw readings a network reads: a `SensorReadings`, or some episodes' of one."""
+
+    @property
+    def proximity(self) -> FloatArray:
+        """(B, N, 8) float64."""
+
+    @property
+    def light(self) -> FloatArray:
+        """(B, N, 8) float64."""
+
+    @property
+    def ground(self) -> FloatArray:
+        """(B, N, 3) float64."""
 
 
 def squashed_neighbour_count(neighbour_count: FloatArray) -> FloatArray:
@@ -46,7 +62,7 @@ def squashed_neighbour_count(neighbour_count: FloatArray) -> FloatArray:
     return 1.0 - 2.0 / (1.0 + np.exp(np.asarray(neighbour_count, dtype=np.float64)))
 
 
-def network_inputs(readings: SensorReadings, inputs: ModuleInputs) -> FloatArray:
+def network_inputs(readings: RawSensors, inputs: ModuleInputs) -> FloatArray:
     """Return the 24 network inputs of every robot (see the module docstring).
 
     Args:
@@ -75,16 +91,18 @@ def network_wheel_speeds(networks: CompiledNetworks, network_input: FloatArray) 
     Returns:
         (B, N, 2) float64 [left, right] wheel speeds in m/s, in [-0.12, 0.12].
     """
-    weights = networks.input_weights[:, None, :, :]
-    activation = np.broadcast_to(networks.biases[:, None, :], (*network_input.shape[:2], 2))
-    for index in range(NUM_INPUTS):
-        activation = activation + weights[..., index] * network_input[..., index, None]
+    # (24, B, N, 2): every w[k, i] x_i at once, input-major; then added up in input order.
+    terms = (np.moveaxis(networks.input_weights, -1, 0)[:, :, None, :]
+             * np.moveaxis(network_input, -1, 0)[..., None])
+    activation = np.broadcast_to(networks.biases[:, None, :], terms.shape[1:])
+    for term in terms:
+        activation = activation + term
     with np.errstate(over='ignore'):
         output = 1.0 / (1.0 + np.exp(-activation))
     return 2.0 * MAX_WHEEL_SPEED_M_S * output - MAX_WHEEL_SPEED_M_S
 
 
-def step_networks(networks: CompiledNetworks, readings: SensorReadings,
+def step_networks(networks: CompiledNetworks, readings: RawSensors,
                   inputs: ModuleInputs) -> FloatArray:
     """Run every robot's network once: `network_wheel_speeds` of `network_inputs`.
 

@@ -5,16 +5,18 @@ general trees with memory nodes and negations):
 
 1. `reachable_nodes`: top-down, the nodes this tick can reach given the memory nodes'
    resume indices (a memory node skips the children before the one it remembers).
-2. `leaf_success`: each condition module is evaluated once, over the (robot, leaf) pairs of
-   reachable leaves that use it (gather, evaluate, scatter); so is each action's success
-   draw (variant SP). Draws are keyed by (seed, robot, step, node index), so a leaf that
-   is reachable but not ticked this time has the outcome it would have had if ticked.
+2. `leaf_success`: every condition leaf of the batch is evaluated for every robot in one
+   table-driven pass (each leaf by its own module code), and so is each action's success
+   draw (variant SP); only the reachable leaves keep their outcome. Draws are keyed by
+   (seed, robot, step, node index), so a leaf that is reachable but not ticked this time
+   has the outcome it would have had if ticked.
 3. `resolve_tick`: bottom-up statuses, then top-down the nodes actually ticked and the new
    memory, exactly as `software.tree_tick.tick` (the scalar oracle) does.
-4. `run_actions`: each behaviour module runs once, over exactly the (robot, action) pairs
-   ticked; every ticked action updates its own behaviour state (one instance per action
-   node, never reset), the last one ticked drives the wheels, and a root that returns
-   SUCCESS or FAILURE stops the robot for the step.
+4. `run_actions`: the last action ticked drives the wheels, each robot's driver run in one
+   table-driven pass over all behaviours (a root that returns SUCCESS or FAILURE stops
+   the robot for the step); every ticked action updates its own behaviour state (one
+   instance per action node, never reset), which only exploration has: every exploration
+   leaf runs for every robot, and a ticked one keeps its new state.
 
 Node-by-robot arrays are shaped (B, M + 1, N): episode, node (preorder, last column the
 sink of `CompiledTrees`), robot.
@@ -31,17 +33,27 @@ from numpy.typing import NDArray
 from maple_controller.execution.compiled import CompiledTrees, IntArray, TreeLevel
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import (
-    behaviour_function,
+    BehaviourCall,
     BehaviourState,
+    explore,
     initial_behaviour_state,
+    run_behaviour_call,
 )
-from maple_controller.modules.catalogue import Behaviour, Condition, ModuleProfile
-from maple_controller.modules.conditions import evaluate_condition
-from maple_controller.randomness import Stream, uniform
+from maple_controller.modules.catalogue import ModuleProfile
+from maple_controller.modules.conditions import condition_probability
+from maple_controller.randomness import step_draws, StepDraws, Stream, uniform_from_step_keys
 from maple_controller.software.behavior_tree import NodeType
 from maple_controller.validation import BoolArray, FloatArray
 
 StatusArray = NDArray[np.int8]
+
+TREE_STREAMS = (Stream.CONDITION_PROBABILITY, Stream.ACTION_SUCCESS,
+                Stream.EXPLORATION_TURN_STEPS)
+"""The streams a tick draws on."""
+
+_CONDITION, _ACTION = int(NodeType.CONDITION), int(NodeType.ACTION)
+_CONDITION_STREAM, _SUCCESS_STREAM, _TURN_STREAM = TREE_STREAMS
+# Plain ints and module names: reading an enum member is slow in hot loops (Python 3.11).
 
 
 class TickStatus(enum.IntEnum):
@@ -50,6 +62,9 @@ class TickStatus(enum.IntEnum):
     SUCCESS = 0
     FAILURE = 1
     RUNNING = 2
+
+
+_SUCCESS, _FAILURE, _RUNNING = (int(status) for status in TickStatus)
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,9 +114,11 @@ def _child_slots(level: TreeLevel) -> IntArray:
     return np.arange(level.children.shape[1])[None, :, None]
 
 
-def _start(level: TreeLevel, memory: IntArray) -> IntArray:
-    """Return (L, N) the first child each node of the level ticks."""
-    return np.where(level.remembers[:, None], memory[level.episode, level.node], 0)
+def _start(level: TreeLevel, memory: IntArray) -> IntArray | int:
+    """Return (L, 1, N) the first child each node of the level ticks (0 without memory)."""
+    if not level.has_memory:
+        return 0
+    return np.where(level.remembers[:, None], memory[level.episode, level.node], 0)[:, None, :]
 
 
 def _propagate(trees: CompiledTrees, memory: IntArray,
@@ -117,7 +134,7 @@ def _propagate(trees: CompiledTrees, memory: IntArray,
         last = (level.num_children[:, None] - 1 if last_child is None
                 else last_child[index])
         slots = _child_slots(level)
-        within = (slots >= _start(level, memory)[:, None, :]) & (slots <= last[:, None, :])
+        within = (slots >= _start(level, memory)) & (slots <= last[:, None, :])
         marked[level.episode[:, None], level.children] = parent[:, None, :] & within
     return marked
 
@@ -136,34 +153,31 @@ def reachable_nodes(trees: CompiledTrees, memory: IntArray) -> BoolArray:
 
 
 def _invert(status: StatusArray) -> StatusArray:
-    swapped = np.where(status == TickStatus.SUCCESS, TickStatus.FAILURE, TickStatus.SUCCESS)
-    return np.where(status == TickStatus.RUNNING, status, swapped).astype(np.int8)
+    swapped = np.where(status == _SUCCESS, _FAILURE, _SUCCESS)
+    return np.where(status == _RUNNING, status, swapped).astype(np.int8)
 
 
 def _resolve_level(level: TreeLevel, status: StatusArray,
                    memory: IntArray) -> tuple[StatusArray, IntArray]:
     """Return (L, N) the status of each node of the level and the last child it ticks."""
     child = status[level.episode[:, None], level.children]
-    carry = np.where(level.carries_on_success, TickStatus.SUCCESS,
-                     TickStatus.FAILURE).astype(np.int8)[:, None]
+    carry = np.where(level.carries_on_success, _SUCCESS, _FAILURE).astype(np.int8)[:, None]
     slots = _child_slots(level)
-    valid = ((slots >= _start(level, memory)[:, None, :])
-             & (slots < level.num_children[:, None, None]))
+    valid = (slots >= _start(level, memory)) & (slots < level.num_children[:, None, None])
     stops = valid & (child != carry[:, :, None])
     stopped = stops.any(axis=1)
     first = stops.argmax(axis=1)
     stop_status = np.take_along_axis(child, first[:, None, :], axis=1)[:, 0, :]
     result = np.where(stopped, stop_status, carry)
-    result = np.where(level.negation[:, None], _invert(child[:, 0, :]), result)
+    if level.has_negation:
+        result = np.where(level.negation[:, None], _invert(child[:, 0, :]), result)
     last = np.where(stopped, first, level.num_children[:, None] - 1)
     return result.astype(np.int8), last
 
 
 def _leaf_status(trees: CompiledTrees, success: BoolArray) -> StatusArray:
-    condition = (trees.node_type == NodeType.CONDITION)[:, :, None]
-    passed = np.where(success, TickStatus.SUCCESS, TickStatus.FAILURE)
-    acted = np.where(success, TickStatus.SUCCESS, TickStatus.RUNNING)
-    return np.where(condition, passed, acted).astype(np.int8)
+    failed = np.where(trees.node_type == _CONDITION, _FAILURE, _RUNNING)[:, :, None]
+    return np.where(success, _SUCCESS, failed).astype(np.int8)
 
 
 def resolve_tick(trees: CompiledTrees, memory: IntArray, success: BoolArray) -> TickResolution:
@@ -188,28 +202,24 @@ def resolve_tick(trees: CompiledTrees, memory: IntArray, success: BoolArray) -> 
     ticked = _propagate(trees, memory, [last for _, last in resolved])
     new_memory = memory.copy()
     for level, (result, last) in zip(trees.levels, resolved, strict=True):
+        if not level.has_memory:
+            continue
         remembered = ticked[level.episode, level.node] & level.remembers[:, None]
-        updated = np.where(result == TickStatus.RUNNING, last, 0)
+        updated = np.where(result == _RUNNING, last, 0)
         new_memory[level.episode, level.node] = np.where(
             remembered, updated, memory[level.episode, level.node])
     return TickResolution(status[:, 0, :], ticked, new_memory)
-
-
-def _pairs(selected: BoolArray, uses: BoolArray) -> tuple[IntArray, ...]:
-    """Return (episode, node, robot) of `selected & uses`; no scan if no episode uses it."""
-    if not uses.any():
-        return (np.zeros(0, dtype=np.int64),) * 3
-    return np.nonzero(selected & uses)
 
 
 def leaf_success(
     trees: CompiledTrees, inputs: ModuleInputs, candidates: BoolArray, seeds: NDArray[np.uint64],
     robot_ids: IntArray, step: int, profile: ModuleProfile,
 ) -> BoolArray:
-    """Evaluate each condition module once over the candidate leaves that use it.
+    """Evaluate every condition leaf of the batch for every robot in one pass.
 
     Condition draws use the node index as the draw slot; action successes (rho > 0) are
-    keyed draws on `Stream.ACTION_SUCCESS`, also slotted by node index.
+    keyed draws on `Stream.ACTION_SUCCESS`, also slotted by node index. A leaf that is not
+    a candidate is evaluated too (its keyed draw changes nothing) and reported False.
 
     Args:
         trees: the compiled batch.
@@ -223,21 +233,36 @@ def leaf_success(
     Returns:
         (B, M + 1, N) bool, the `success` argument of `resolve_tick` (False off candidates).
     """
+    draws = step_draws(seeds, robot_ids, step, TREE_STREAMS)
+    return keyed_leaf_success(trees, inputs, candidates, draws, profile)
+
+
+def keyed_leaf_success(trees: CompiledTrees, inputs: ModuleInputs, candidates: BoolArray,
+                       draws: StepDraws, profile: ModuleProfile) -> BoolArray:
+    """Return `leaf_success` with this step's draws keyed already (`TREE_STREAMS`)."""
     success = np.zeros(candidates.shape, dtype=np.bool_)
-    is_condition = trees.node_type == NodeType.CONDITION
-    for condition in Condition:
-        uses = (is_condition & (trees.module == condition))[:, :, None]
-        episode, node, robot = _pairs(candidates, uses)
-        if episode.size:
-            success[episode, node, robot] = evaluate_condition(
-                condition, inputs.take((episode, robot)), trees.p[episode, node],
-                trees.w[episode, node], seeds[episode], robot_ids[episode, robot], step, node,
-                profile)
-    chancy = (trees.node_type == NodeType.ACTION) & (trees.success_probability > 0.0)
-    episode, node, robot = np.nonzero(candidates & chancy[:, :, None])
-    draws = uniform(seeds[episode], Stream.ACTION_SUCCESS, robot_ids[episode, robot], step, node)
-    success[episode, node, robot] = draws < trees.success_probability[episode, node]
+    episode, node = trees.conditions.episode, trees.conditions.node
+    if node.size:
+        probability = condition_probability(
+            trees.module[episode, node][:, None], inputs.take(episode),
+            trees.p[episode, node][:, None], trees.w[episode, node][:, None], profile)
+        fired = uniform_from_step_keys(
+            draws.keys_of(_CONDITION_STREAM)[episode], node[:, None]) < probability
+        success[episode, node] = candidates[episode, node] & fired
+    episode, node = trees.actions.episode, trees.actions.node
+    rho = trees.success_probability[episode, node][:, None]
+    if (rho > 0.0).any():
+        draw = uniform_from_step_keys(draws.keys_of(_SUCCESS_STREAM)[episode], node[:, None])
+        success[episode, node] = candidates[episode, node] & (draw < rho)
     return success
+
+
+def _driver(trees: CompiledTrees, resolution: TickResolution) -> IntArray:
+    """Return (B, N) the last action ticked where the root returned RUNNING, else -1."""
+    ran = resolution.ticked & (trees.node_type == _ACTION)[:, :, None]
+    nodes = np.arange(trees.num_nodes)[None, :, None]
+    driver = np.where(ran, nodes, -1).max(axis=1)
+    return np.where(resolution.status == _RUNNING, driver, -1)
 
 
 def run_actions(
@@ -245,7 +270,11 @@ def run_actions(
     state: BehaviourState, seeds: NDArray[np.uint64], robot_ids: IntArray, step: int,
     profile: ModuleProfile,
 ) -> tuple[FloatArray, BehaviourState]:
-    """Run each behaviour once over the ticked actions that use it; the last drives.
+    """Run every action leaf's behaviour in one pass; keep what the ticked ones did.
+
+    A behaviour is a pure function of its inputs and state, and only exploration has state:
+    so the driver runs once per robot for the wheels, and every exploration leaf runs for
+    every robot, keeping its new state where it was ticked.
 
     Args:
         trees: the compiled batch.
@@ -261,26 +290,38 @@ def run_actions(
         (B, N, 2) float64 [left, right] wheel speeds in m/s (0 where the root did not
         return RUNNING), and the new behaviour state.
     """
-    ran = resolution.ticked & (trees.node_type == NodeType.ACTION)[:, :, None]
-    nodes = np.arange(trees.num_nodes)[None, :, None]
-    driver = np.where(ran, nodes, -1).max(axis=1)
-    driver = np.where(resolution.status == TickStatus.RUNNING, driver, -1)
-    wheels = np.zeros((*driver.shape, 2))
+    draws = step_draws(seeds, robot_ids, step, TREE_STREAMS)
+    call, behaviour = plan_actions(trees, inputs, resolution, state, draws, profile)
+    return run_behaviour_call(call, inputs, profile).wheel_speeds_m_s, behaviour
+
+
+def plan_actions(
+    trees: CompiledTrees, inputs: ModuleInputs, resolution: TickResolution,
+    state: BehaviourState, draws: StepDraws, profile: ModuleProfile,
+) -> tuple[BehaviourCall, BehaviourState]:
+    """Return `run_actions` as the (B, N) call of each robot's driver and the new state.
+
+    The driver of each robot runs for the wheels (the caller runs the call); every
+    exploration leaf runs for every robot for its state (the only behaviour with state),
+    which a ticked one keeps. No driver (-1) reads the sink column: no behaviour, 0 wheels.
+    """
+    driver = _driver(trees, resolution)
+    turn_keys = draws.keys_of(_TURN_STREAM)
+    episodes = np.arange(trees.num_episodes)[:, None]
+    robots = np.arange(driver.shape[1])
+    call = BehaviourCall(trees.module[episodes, driver], trees.parameter[episodes, driver],
+                         state.take((episodes, driver, robots)), turn_keys)
     turn_steps_left, turn_left = state.turn_steps_left.copy(), state.turn_left.copy()
-    for behaviour in Behaviour:
-        uses = (trees.module == behaviour)[:, :, None]
-        episode, node, robot = _pairs(ran, uses)
-        if not episode.size:
-            continue
-        output = behaviour_function(behaviour)(
-            inputs.take((episode, robot)), trees.parameter[episode, node],
-            state.take((episode, node, robot)), seeds[episode], robot_ids[episode, robot], step,
-            profile)
-        turn_steps_left[episode, node, robot] = output.state.turn_steps_left
-        turn_left[episode, node, robot] = output.state.turn_left
-        drives = driver[episode, robot] == node
-        wheels[episode[drives], robot[drives]] = output.wheel_speeds_m_s[drives]
-    return wheels, BehaviourState(turn_steps_left, turn_left)
+    episode, node = trees.explorations.episode, trees.explorations.node
+    if node.size:
+        before = state.take((episode, node))
+        explored = explore(inputs.take(episode), trees.parameter[episode, node][:, None],
+                           before, uniform_from_step_keys(turn_keys[episode]), profile).state
+        ran = resolution.ticked[episode, node]
+        turn_steps_left[episode, node] = np.where(ran, explored.turn_steps_left,
+                                                  before.turn_steps_left)
+        turn_left[episode, node] = np.where(ran, explored.turn_left, before.turn_left)
+    return call, BehaviourState(turn_steps_left, turn_left)
 
 
 def tick_trees(
@@ -301,9 +342,26 @@ def tick_trees(
     Returns:
         (B, N, 2) float64 [left, right] wheel speeds in m/s, and the new state.
     """
+    draws = step_draws(seeds, robot_ids, step, TREE_STREAMS)
+    return keyed_tick_trees(trees, inputs, state, draws, profile)
+
+
+def keyed_tick_trees(trees: CompiledTrees, inputs: ModuleInputs, state: TreeState,
+                     draws: StepDraws, profile: ModuleProfile) -> tuple[FloatArray, TreeState]:
+    """Return `tick_trees` with this step's draws keyed already (`TREE_STREAMS`)."""
+    call, new_state = plan_tick(trees, inputs, state, draws, profile)
+    return run_behaviour_call(call, inputs, profile).wheel_speeds_m_s, new_state
+
+
+def plan_tick(trees: CompiledTrees, inputs: ModuleInputs, state: TreeState, draws: StepDraws,
+              profile: ModuleProfile) -> tuple[BehaviourCall, TreeState]:
+    """Return a tick up to its drivers' behaviours: their (B, N) call, and the new state.
+
+    The wheels are the call's output (`run_behaviour_call`), which the caller may run
+    together with other batches' calls.
+    """
     candidates = reachable_nodes(trees, state.memory)
-    success = leaf_success(trees, inputs, candidates, seeds, robot_ids, step, profile)
+    success = keyed_leaf_success(trees, inputs, candidates, draws, profile)
     resolution = resolve_tick(trees, state.memory, success)
-    wheels, behaviour = run_actions(
-        trees, inputs, resolution, state.behaviour, seeds, robot_ids, step, profile)
-    return wheels, TreeState(resolution.memory, behaviour)
+    call, behaviour = plan_actions(trees, inputs, resolution, state.behaviour, draws, profile)
+    return call, TreeState(resolution.memory, behaviour)

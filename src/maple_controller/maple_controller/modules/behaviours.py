@@ -13,12 +13,12 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from maple_controller.input_processing import IntArray, ModuleInputs
 from maple_controller.modules.catalogue import Behaviour, ModuleProfile
-from maple_controller.polar import from_polar, to_polar, wheel_speeds_from_vector
-from maple_controller.randomness import Stream, uniform
+from maple_controller.polar import from_polar, wheel_speeds_from_vector
+from maple_controller.randomness import Stream, uniform, uniform_from_step_keys
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
 from maple_controller.validation import BoolArray, FloatArray
 
@@ -36,6 +36,9 @@ EXPLORATION_SPEED_M_S = MAX_WHEEL_SPEED_M_S
 
 FRONT_HALF_ANGLE_RAD = math.pi / 2.0
 """An obstacle is in front when the proximity angle is within +-90 degrees."""
+
+_EXPLORATION, _STOP, _PHOTOTAXIS, _ANTI_PHOTOTAXIS, _ATTRACTION, _REPULSION = (
+    int(behaviour) for behaviour in Behaviour)  # plain ints: enum members are slow to read
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,6 +123,20 @@ def obstacle_in_front(inputs: ModuleInputs, profile: ModuleProfile) -> BoolArray
             & (np.abs(inputs.proximity_angle_rad) <= FRONT_HALF_ANGLE_RAD))
 
 
+def turn_steps_from_draw(rwm: ArrayLike, draw: FloatArray) -> IntArray:
+    """Return exploration's k from its uniform draw: floor(draw * rwm), at most rwm - 1.
+
+    Args:
+        rwm: (...) integers >= 1, the parameter tau.
+        draw: (...) float64 in [0, 1), the draw on `Stream.EXPLORATION_TURN_STEPS`.
+
+    Returns:
+        (...) int64.
+    """
+    tau = np.asarray(rwm).astype(np.int64)
+    return np.minimum(np.floor(draw * tau).astype(np.int64), tau - 1)
+
+
 def turn_step_draw(
     rwm: ArrayLike, seeds: ArrayLike, robot_ids: ArrayLike, step: int,
 ) -> IntArray:
@@ -136,9 +153,8 @@ def turn_step_draw(
     Returns:
         (...) int64.
     """
-    tau = np.asarray(rwm).astype(np.int64)
     draw = uniform(seeds, Stream.EXPLORATION_TURN_STEPS, robot_ids, step)
-    return np.minimum(np.floor(draw * tau).astype(np.int64), tau - 1)
+    return turn_steps_from_draw(rwm, draw)
 
 
 def exploration(
@@ -163,9 +179,29 @@ def exploration(
     Returns:
         Wheel speeds (..., 2) in m/s and the new state.
     """
+    draw = uniform(seeds, Stream.EXPLORATION_TURN_STEPS, robot_ids, step)
+    return explore(inputs, parameter, state, draw, profile)
+
+
+def explore(
+    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, draw: FloatArray,
+    profile: ModuleProfile,
+) -> BehaviourOutput:
+    """Return `exploration` given its draw on `Stream.EXPLORATION_TURN_STEPS` (draw 0).
+
+    Args:
+        inputs: module inputs, shape (...).
+        parameter: (...) the parameter tau (`rwm`), integers in [1, 100].
+        state: the behaviour state, shape (...).
+        draw: (...) float64 in [0, 1), each robot's draw of this step.
+        profile: the module profile (obstacle threshold).
+
+    Returns:
+        Wheel speeds (..., 2) in m/s and the new state.
+    """
     turning = state.turn_steps_left > 0
     detected = ~turning & obstacle_in_front(inputs, profile)
-    drawn = np.maximum(1, turn_step_draw(parameter, seeds, robot_ids, step))
+    drawn = np.maximum(1, turn_steps_from_draw(parameter, draw))
     steps_left = np.where(turning, state.turn_steps_left - 1, np.where(detected, drawn, 0))
     turn_left = np.where(detected, inputs.proximity_angle_rad < 0.0, state.turn_left)
     spin = np.where(state.turn_left, -EXPLORATION_SPEED_M_S, EXPLORATION_SPEED_M_S)
@@ -195,8 +231,7 @@ def steer(x: FloatArray, y: FloatArray, profile: ModuleProfile) -> FloatArray:
     Returns:
         (..., 2) float64 [left, right] wheel speeds, m/s.
     """
-    length, _ = to_polar(x, y)
-    short = length < MIN_VECTOR_LENGTH
+    short = np.sqrt(x * x + y * y) < MIN_VECTOR_LENGTH  # the length of `to_polar`
     return wheel_speeds_from_vector(
         np.where(short, 1.0, x), np.where(short, 0.0, y), profile.cos_floor)
 
@@ -293,3 +328,121 @@ def behaviour_function(behaviour: Behaviour) -> BehaviourFunction:
     functions: tuple[BehaviourFunction, ...] = (
         exploration, stop, phototaxis, anti_phototaxis, attraction, repulsion)
     return functions[int(Behaviour(behaviour))]
+
+
+def steering_wheels(
+    codes: ArrayLike, inputs: ModuleInputs, parameter: FloatArray, profile: ModuleProfile,
+) -> FloatArray:
+    """Return the wheel speeds of the four vector behaviours, each entry by its own code.
+
+    Equal element for element to `phototaxis`, `anti_phototaxis`, `attraction` or
+    `repulsion` (codes 2 to 5): every one steers along s V - g P, where V is the light
+    vector or the (alpha-scaled) attraction vector, s = +-1 and g the obstacle gain; a
+    multiplication by 1 or -1 is exact, so the shared formula rounds as each one does.
+
+    Args:
+        codes: (...) int64 `Behaviour` codes (entries with other codes get meaningless speeds).
+        inputs: module inputs, shape (...).
+        parameter: (...) the behaviour parameter (alpha of attraction and repulsion).
+        profile: the module profile.
+
+    Returns:
+        (..., 2) float64 [left, right] wheel speeds, m/s.
+    """
+    light_x, light_y = _light_vector(inputs)
+    rab_x, rab_y = attraction_vector(inputs, parameter)
+    repels = codes == _REPULSION
+    if profile.repulsion_scales_with_alpha:
+        alpha = np.where(repels, np.trunc(np.asarray(parameter, dtype=np.float64)), 1.0)
+        rab_x, rab_y = alpha * rab_x, alpha * rab_y
+    lit = codes <= _ANTI_PHOTOTAXIS
+    away = repels | (codes == _ANTI_PHOTOTAXIS)
+    source_x, source_y = np.where(lit, light_x, rab_x), np.where(lit, light_y, rab_y)
+    signed_x = np.where(away, -source_x, source_x)
+    signed_y = np.where(away, -source_y, source_y)
+    gain = np.where(codes == _ATTRACTION, ATTRACTION_OBSTACLE_GAIN, OBSTACLE_GAIN)
+    prox_x, prox_y = _proximity_vector(inputs)
+    return steer(signed_x - gain * prox_x, signed_y - gain * prox_y, profile)
+
+
+def run_behaviours_by_code(
+    codes: ArrayLike, inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState,
+    turn_keys: NDArray[np.uint64], profile: ModuleProfile,
+) -> BehaviourOutput:
+    """Run each entry's own behaviour, all codes in one pass over all entries.
+
+    Element for element `behaviour_function(codes[i])` of that entry: stop gives 0,
+    exploration its speeds and new state, the vector behaviours `steering_wheels`; the state
+    of an entry that does not explore is returned as given.
+
+    Args:
+        codes: (...) int64 `Behaviour` codes, broadcasting with the inputs.
+        inputs: module inputs, shape (...).
+        parameter: (...) each entry's behaviour parameter.
+        state: the behaviour state, shape (...).
+        turn_keys: (...) uint64 `step_keys` of each entry's robot on
+            `Stream.EXPLORATION_TURN_STEPS` (finished only if an entry explores).
+        profile: the module profile.
+
+    Returns:
+        Wheel speeds (..., 2) in m/s and the new state.
+    """
+    shape = np.broadcast_shapes(np.shape(codes), np.shape(inputs.proximity_value))
+    wheels = np.zeros((*shape, 2))
+    steers = codes >= _PHOTOTAXIS
+    if steers.any():
+        wheels = np.where(steers[..., None], steering_wheels(codes, inputs, parameter, profile),
+                          wheels)
+    explores = codes == _EXPLORATION
+    if not explores.any():
+        return BehaviourOutput(wheels, state)
+    output = explore(inputs, parameter, state, uniform_from_step_keys(turn_keys), profile)
+    return BehaviourOutput(
+        np.where(explores[..., None], output.wheel_speeds_m_s, wheels),
+        BehaviourState(np.where(explores, output.state.turn_steps_left, state.turn_steps_left),
+                       np.where(explores, output.state.turn_left, state.turn_left)))
+
+
+@dataclass(frozen=True, eq=False)
+class BehaviourCall:
+    """One behaviour to run per robot: what `run_behaviours_by_code` takes besides the inputs.
+
+    Calls of several batches concatenate along their first axis (`concatenate_calls`), so
+    that one pass runs them all.
+
+    Attributes:
+        codes: (K, N) int64 `Behaviour` codes (`NO_MODULE` gives 0 wheels).
+        parameter: (K, N) float64 behaviour parameters.
+        state: (K, N) behaviour states.
+        turn_keys: (K, N) uint64 step keys of the robots on `Stream.EXPLORATION_TURN_STEPS`.
+    """
+
+    codes: IntArray
+    parameter: FloatArray
+    state: BehaviourState
+    turn_keys: NDArray[np.uint64]
+
+
+def run_behaviour_call(call: BehaviourCall, inputs: ModuleInputs,
+                       profile: ModuleProfile) -> BehaviourOutput:
+    """Return `run_behaviours_by_code` of a call on the (K, N) inputs of its robots."""
+    return run_behaviours_by_code(call.codes, inputs, call.parameter, call.state,
+                                  call.turn_keys, profile)
+
+
+def concatenate_calls(calls: list[BehaviourCall]) -> BehaviourCall:
+    """Return one call running every call's robots, in order, along the first axis."""
+    return BehaviourCall(
+        np.concatenate([call.codes for call in calls]),
+        np.concatenate([call.parameter for call in calls]),
+        BehaviourState(np.concatenate([call.state.turn_steps_left for call in calls]),
+                       np.concatenate([call.state.turn_left for call in calls])),
+        np.concatenate([call.turn_keys for call in calls]))
+
+
+def split_output(output: BehaviourOutput, sizes: list[int]) -> list[BehaviourOutput]:
+    """Return the output of each concatenated call, given their first-axis sizes."""
+    bounds = np.cumsum([0, *sizes]).tolist()
+    return [BehaviourOutput(output.wheel_speeds_m_s[start:stop],
+                            output.state.take(slice(start, stop)))
+            for start, stop in zip(bounds[:-1], bounds[1:], strict=True)]

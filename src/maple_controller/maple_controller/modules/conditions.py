@@ -31,6 +31,9 @@ WHITE_FLOOR_FROM = 0.95
 UNSIGNED_WRAP = float(2**32)
 """The 2018 code computes xi - n in unsigned 32-bit arithmetic: a negative result wraps."""
 
+(_BLACK_FLOOR, _GRAY_FLOOR, _WHITE_FLOOR, _NEIGHBOUR_COUNT, _INVERTED_NEIGHBOUR_COUNT,
+ _FIXED_PROBABILITY) = (int(condition) for condition in Condition)  # enum reads are slow
+
 ProbabilityFunction = Callable[[ModuleInputs, FloatArray, FloatArray, ModuleProfile], FloatArray]
 """(inputs, p, w, profile) -> (...) float64 probability that the condition fires."""
 
@@ -104,7 +107,8 @@ def fixed_probability(
     inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
 ) -> FloatArray:
     """Return p, whatever the inputs. Args as black (only p is used, its shape kept)."""
-    return np.broadcast_to(np.asarray(p, dtype=np.float64), np.shape(inputs.floor))
+    values = np.asarray(p, dtype=np.float64)
+    return np.broadcast_to(values, np.broadcast_shapes(values.shape, np.shape(inputs.floor)))
 
 
 def probability_function(condition: Condition) -> ProbabilityFunction:
@@ -158,3 +162,38 @@ def evaluate_condition(
     """
     probability = probability_function(condition)(inputs, p, w, profile)
     return bernoulli(probability, seeds, robot_ids, step, draw)
+
+
+def condition_probability(
+    codes: ArrayLike, inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
+) -> FloatArray:
+    """Return each entry's probability under its own condition, in one pass over all entries.
+
+    Equal element for element to `probability_function(codes[i])` of that entry: the floor
+    conditions and the fixed probability give p where they hold (else 0), the neighbour
+    counts z(n) or 1 - z(n). A code that is no condition (`NO_MODULE`) gives 0.
+
+    Args:
+        codes: (...) int64 `Condition` codes, broadcasting with the inputs.
+        inputs: module inputs, shape (...).
+        p: (...) float64, the parameter `p` of each entry's condition.
+        w: (...) float64, the parameter `w`.
+        profile: the module profile.
+
+    Returns:
+        (...) float64 probability.
+    """
+    floor = inputs.floor
+    passes = (((codes == _BLACK_FLOOR) & (floor <= profile.black_floor_threshold))
+              | ((codes == _GRAY_FLOOR) & (floor > GRAY_FLOOR_ABOVE)
+                 & (floor < WHITE_FLOOR_FROM))
+              | ((codes == _WHITE_FLOOR) & (floor >= WHITE_FLOOR_FROM))
+              | (codes == _FIXED_PROBABILITY))
+    probability = np.where(passes, np.asarray(p, dtype=np.float64), 0.0)
+    counts = codes == _NEIGHBOUR_COUNT
+    inverted = codes == _INVERTED_NEIGHBOUR_COUNT
+    if (counts | inverted).any():
+        z = neighbour_count_probability(inputs, p, w, profile)
+        probability = np.where(counts, z, np.where(inverted, 1.0 - z, probability))
+    return probability
+
