@@ -59,15 +59,22 @@ class RunConfig:
     substeps: int = DESIGN_SUBSTEPS
 
     def identity(self) -> dict[str, str]:
-        """The settings a journal must share to be this run's (not parallelism or outputs)."""
+        """The settings a journal must share to be this run's (not parallelism or outputs).
+
+        The sub-steps are named only when they are not the reference's 10, so that journals
+        written before the option (all at 10) still match their runs.
+        """
         mission = cached_mission(self.mission)
         digest = hashlib.sha256(Path(mission.source).read_bytes()).hexdigest() if Path(
             mission.source).is_file() else mission.source
         space = 'default' if self.parameters is None else hashlib.sha256(
             Path(self.parameters).read_bytes()).hexdigest()
-        return {'method': self.method, 'mission': mission.name, 'mission_sha256': digest,
-                'budget': str(self.budget), 'seed': str(self.seed), 'profile': self.profile,
-                'parameters_sha256': space, 'substeps': str(self.substeps)}
+        identity = {'method': self.method, 'mission': mission.name, 'mission_sha256': digest,
+                    'budget': str(self.budget), 'seed': str(self.seed), 'profile': self.profile,
+                    'parameters_sha256': space}
+        if self.substeps != DEFAULT_SUBSTEPS:
+            identity['substeps'] = str(self.substeps)
+        return identity
 
 
 def default_run_folder(config: RunConfig) -> Path:
