@@ -83,6 +83,23 @@ def _mix(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
     return x ^ (x >> np.uint64(31))
 
 
+def _step_round(state: NDArray[np.uint64], steps: NDArray[np.uint64]) -> NDArray[np.uint64]:
+    """The third of the four rounds: mixes the control step into (seed, stream, robot)."""
+    with np.errstate(over='ignore'):
+        return _mix(state ^ (steps * _KEY_STEP))
+
+
+def _draw_round(state: NDArray[np.uint64], draws: NDArray[np.uint64]) -> NDArray[np.uint64]:
+    """The last round: mixes the draw index into (seed, stream, robot, step)."""
+    with np.errstate(over='ignore'):
+        return _mix(state ^ (draws * _KEY_DRAW + _GOLDEN))
+
+
+def _unit_interval(bits: NDArray[np.uint64]) -> NDArray[np.float64]:
+    """Map 64 random bits to float64 in [0, 1) from their top 53 bits."""
+    return (bits >> np.uint64(11)).astype(np.float64) * _TWO_TO_MINUS_53
+
+
 def random_bits(
     seed: ArrayLike, stream: Stream, robot: ArrayLike, step: ArrayLike, draw: ArrayLike = 0,
 ) -> NDArray[np.uint64]:
@@ -105,16 +122,14 @@ def random_bits(
     with np.errstate(over='ignore'):
         state = _mix(seeds + _GOLDEN * np.uint64(int(Stream(stream))))
         state = _mix(state ^ (robots * _KEY_ROBOT))
-        state = _mix(state ^ (steps * _KEY_STEP))
-        return _mix(state ^ (draws * _KEY_DRAW + _GOLDEN))
+    return _draw_round(_step_round(state, steps), draws)
 
 
 def uniform(
     seed: ArrayLike, stream: Stream, robot: ArrayLike, step: ArrayLike, draw: ArrayLike = 0,
 ) -> NDArray[np.float64]:
     """Return float64 numbers uniform in [0, 1), keyed as `random_bits`."""
-    bits = random_bits(seed, stream, robot, step, draw)
-    return (bits >> np.uint64(11)).astype(np.float64) * _TWO_TO_MINUS_53
+    return _unit_interval(random_bits(seed, stream, robot, step, draw))
 
 
 def standard_normal(
@@ -180,9 +195,7 @@ def bits_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 
         `random_bits(seed, stream, robot, step, draw)` for the keys' (seed, stream, robot).
     """
     steps, draws = _counter('step', step), _counter('draw', draw)
-    with np.errstate(over='ignore'):
-        state = _mix(np.asarray(keys, dtype=np.uint64) ^ (steps * _KEY_STEP))
-        return _mix(state ^ (draws * _KEY_DRAW + _GOLDEN))
+    return _draw_round(_step_round(np.asarray(keys, dtype=np.uint64), steps), draws)
 
 
 def uniform_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 0
@@ -197,8 +210,7 @@ def uniform_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike
     Returns:
         float64 array shaped like the broadcast of keys, step and draw.
     """
-    bits = bits_from_keys(keys, step, draw)
-    return (bits >> np.uint64(11)).astype(np.float64) * _TWO_TO_MINUS_53
+    return _unit_interval(bits_from_keys(keys, step, draw))
 
 
 def uniform_streams(seed: ArrayLike, streams: ArrayLike, robot: ArrayLike, step: ArrayLike,
@@ -228,8 +240,7 @@ def step_keys(keys: NDArray[np.uint64], step: ArrayLike) -> NDArray[np.uint64]:
     Returns:
         uint64 array shaped like the broadcast of keys and step.
     """
-    with np.errstate(over='ignore'):
-        return _mix(np.asarray(keys, dtype=np.uint64) ^ (_counter('step', step) * _KEY_STEP))
+    return _step_round(np.asarray(keys, dtype=np.uint64), _counter('step', step))
 
 
 def uniform_from_step_keys(keys: NDArray[np.uint64], draw: ArrayLike = 0) -> NDArray[np.float64]:
@@ -243,9 +254,7 @@ def uniform_from_step_keys(keys: NDArray[np.uint64], draw: ArrayLike = 0) -> NDA
         float64 array in [0, 1) shaped like the broadcast of keys and draw, equal bit for bit
         to `uniform(seed, stream, robot, step, draw)` for the keys' (seed, stream, robot, step).
     """
-    with np.errstate(over='ignore'):
-        bits = _mix(keys ^ (_counter('draw', draw) * _KEY_DRAW + _GOLDEN))
-    return (bits >> np.uint64(11)).astype(np.float64) * _TWO_TO_MINUS_53
+    return _unit_interval(_draw_round(keys, _counter('draw', draw)))
 
 
 @dataclass(frozen=True, eq=False)
