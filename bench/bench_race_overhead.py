@@ -25,20 +25,21 @@ import tempfile
 import time
 
 from maple_design.backends.local import LocalBackend
-from maple_design.design.design_run import DesignRun
+from maple_design.design.design_run import DesignOutcome, DesignRun
 from maple_design.design.journal import Journal
 from maple_design.design.run_folder import RunConfig
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
 from maple_design.episodes.spec import EpisodeSpec
 
 
-def timed_design(config: RunConfig, pool: LocalBackend, folder: Path) -> tuple[Journal, float]:
-    """Run the design of `config`; return its journal (open) and the design's wall seconds."""
+def timed_design(config: RunConfig, pool: LocalBackend,
+                 folder: Path) -> tuple[DesignOutcome, Journal, float]:
+    """Run the design of `config` as `race` does; return outcome, open journal, wall seconds."""
     journal = Journal(folder / 'journal.sqlite', config.identity())
     run = DesignRun(config, journal, pool, DEFAULT_BATCH_SIZE, lambda count, status: None)
     start = time.monotonic()
-    run.run()
-    return journal, time.monotonic() - start
+    outcome = run.run()
+    return outcome, journal, time.monotonic() - start
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -53,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     config = RunConfig(args.method, args.mission, args.budget, args.seed, post_eval=0,
                        record_count=0)
     with tempfile.TemporaryDirectory() as folder, LocalBackend(args.jobs) as pool:
-        journal, design_s = timed_design(config, pool, Path(folder))
+        _, journal, design_s = timed_design(config, pool, Path(folder))
         entries = journal.entries()
         journal.close()
         specs = [EpisodeSpec(config.mission, e.seed, e.software, config.profile, config.substeps)

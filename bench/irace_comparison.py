@@ -36,14 +36,14 @@ import sys
 import tempfile
 import time
 
+from bench_race_overhead import timed_design
 import numpy as np
 from scipy.stats import ranksums
 
 from maple_controller.software.automode_string import format_software
 from maple_design.backends.local import LocalBackend
 from maple_design.cli.seed_ranges import parse_seed_ranges
-from maple_design.design.design_run import DesignRun, post_evaluation_tasks
-from maple_design.design.journal import Journal
+from maple_design.design.design_run import post_evaluation_tasks
 from maple_design.design.run_folder import DESIGN_SUBSTEPS, RunConfig
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.spec import EpisodeSpec
@@ -130,11 +130,7 @@ class MissionProblem:
         config = RunConfig(self.method_name, self.mission, budget, seed, post_eval=0,
                            record_count=0)
         with tempfile.TemporaryDirectory() as folder:
-            journal = Journal(Path(folder) / 'journal.sqlite', config.identity())
-            run = DesignRun(config, journal, self.pool, BATCH_SIZE, lambda count, status: None)
-            start = time.monotonic()
-            outcome = run.run()
-            seconds = time.monotonic() - start
+            outcome, journal, seconds = timed_design(config, self.pool, Path(folder))
             journal.close()
         return format_software(outcome.best), seconds
 

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.resources
 import json
 import subprocess
 
 import pytest
 
 from maple_design.ros.episode_recording import read_tracking
+from support.design_runs import shortened_mission
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
 
@@ -16,9 +16,7 @@ pytestmark = [pytest.mark.graph, pytest.mark.slow]
 
 
 def test_the_final_graph_episode_scores_as_the_batch_post_evaluation(tmp_path):
-    text = (importlib.resources.files('maple_sim') / 'missions' / 'aggregation.yaml').read_text()
-    mission = tmp_path / 'short-aggregation.yaml'
-    mission.write_text(text.replace('duration_s: 120', 'duration_s: 3'))
+    mission = shortened_mission(tmp_path, 'aggregation', 3)
     out = tmp_path / 'run'
     command = [str(WORKSPACE / 'bin' / 'ros2'), 'run', 'maple_design', 'race', '--method',
                'dummy', '--mission', str(mission), '--budget', '200', '--post-eval', '2',

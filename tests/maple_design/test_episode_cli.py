@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.resources
 import json
 import subprocess
 
 import pytest
 
 from maple_design.cli.episode import main
+from support.design_runs import shortened_mission
 from support.repository import WORKSPACE
 
 CHOCOLATE = ('--fsm-config --nstates 2 --s0 0 --rwm0 4 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.57 '
@@ -19,10 +19,7 @@ SEEDS = '1-8'
 @pytest.fixture
 def short_mission(tmp_path):
     # aggregation as shipped, 5 s long (50 control steps): scores already differ by seed
-    text = (importlib.resources.files('maple_sim') / 'missions' / 'aggregation.yaml').read_text()
-    path = tmp_path / 'short-aggregation.yaml'
-    path.write_text(text.replace('duration_s: 120', 'duration_s: 5'))
-    return str(path)
+    return str(shortened_mission(tmp_path, 'aggregation', 5))
 
 
 def scores(capsys, *options):

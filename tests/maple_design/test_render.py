@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.resources
-
 from matplotlib.image import imread
 import numpy as np
 from PIL import Image
@@ -18,6 +16,7 @@ from maple_design.episodes.render import (
     RenderError,
 )
 from maple_design.episodes.spec import EpisodeSpec
+from support.design_runs import shortened_mission
 
 EXPLORE = '--fsm-config --nstates 1 --s0 0 --rwm0 50'
 
@@ -25,10 +24,7 @@ EXPLORE = '--fsm-config --nstates 1 --s0 0 --rwm0 50'
 @pytest.fixture
 def short_foraging(tmp_path):
     # foraging as shipped, 5 s long (50 control steps)
-    text = (importlib.resources.files('maple_sim') / 'missions' / 'foraging.yaml').read_text()
-    path = tmp_path / 'short-foraging.yaml'
-    path.write_text(text.replace('duration_s: 120', 'duration_s: 5'))
-    return str(path)
+    return str(shortened_mission(tmp_path, 'foraging', 5))
 
 
 def render(tmp_path, mission, name, episode=1):
