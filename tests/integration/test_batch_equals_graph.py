@@ -1,7 +1,8 @@
 """The central test: a graph episode (real processes, DDS) equals the batch episode, bit for bit.
 
 For Maple, Chocolate and EvoStick software on two missions, `episode --graph` and the batch
-`episode` give the same score, and their recordings hold the same poses and scores.
+`episode` give the same score, and their recordings hold the same poses and scores, logged on
+simulated time.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import pytest
 
 from maple_controller import randomness
 from maple_controller.randomness import Stream
-from maple_design.ros.episode_recording import read_tracking
+from maple_controller.ros import topics
+from maple_design.ros.episode_recording import read_messages, read_tracking
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
 
@@ -38,6 +40,13 @@ def short_mission(tmp_path: Path, name: str, duration_s: float = 8.0) -> Path:
     path = tmp_path / f'{name}.yaml'
     path.write_text(text.replace('duration_s: 120', f'duration_s: {duration_s}'))
     return path
+
+
+def pose_log_lags_ns(recording: Path) -> list[int]:
+    """Each recorded pose's stamp minus its log time (the recorder's simulated clock)."""
+    return [record.msg.header.stamp.sec * 10**9 + record.msg.header.stamp.nanosec
+            - record.log_time_ns
+            for record in read_messages(recording, frozenset({topics.TRACKING_POSES.name}))]
 
 
 def episode(mission: Path, software: str, record: Path, *extra: str) -> dict:
@@ -66,3 +75,5 @@ def test_graph_and_batch_give_the_same_score_and_recorded_poses(tmp_path, softwa
     assert graph_tracking.steps.tolist() == batch_tracking.steps.tolist() == list(range(81))
     assert graph_tracking.position_m.tobytes() == batch_tracking.position_m.tobytes()
     assert graph_tracking.scores[-1] == batch_tracking.scores[-1] == batch['scores'][0]
+    assert set(pose_log_lags_ns(tmp_path / 'batch' / name)) == {0}
+    assert all(0 <= lag <= 5 * 10**8 for lag in pose_log_lags_ns(tmp_path / 'graph' / name))

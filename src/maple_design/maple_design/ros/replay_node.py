@@ -66,12 +66,12 @@ class ReplayNode(Node):
         """Create one publisher per topic of `recording` (read beforehand)."""
         super().__init__('replay')
         self.recording = recording
-        self._publishers = {
+        self._topic_publishers = {
             c.topic: self.create_publisher(message_class(c.type_name), c.topic, channel_qos(c))
             for c in recording.channels}
-        self._has_clock = topics.CLOCK.name in self._publishers
+        self._has_clock = topics.CLOCK.name in self._topic_publishers
         if not self._has_clock:
-            self._publishers[topics.CLOCK.name] = self.create_publisher(
+            self._topic_publishers[topics.CLOCK.name] = self.create_publisher(
                 topics.CLOCK.msg_type, topics.CLOCK.name, topics.CLOCK.qos)
 
     def play_once(self, rate: float) -> int:
@@ -86,19 +86,19 @@ class ReplayNode(Node):
             if not self._has_clock and message.log_time_ns != last_clock:
                 self._publish_clock(message.log_time_ns)
                 last_clock = message.log_time_ns
-            self._publishers[message.topic].publish(message.data)
+            self._topic_publishers[message.topic].publish(message.data)
         return len(messages)
 
     def _publish_clock(self, time_ns: int) -> None:
         clock = conversions.step_to_clock(0)
         clock.clock.sec, clock.clock.nanosec = divmod(time_ns, 10**9)
-        self._publishers[topics.CLOCK.name].publish(serialize_message(clock))
+        self._topic_publishers[topics.CLOCK.name].publish(serialize_message(clock))
 
     def wait_for_subscribers(self, timeout_s: float) -> None:
         """Give late subscribers up to `timeout_s` to match before playing starts."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            if any(p.get_subscription_count() for p in self._publishers.values()):
+            if any(p.get_subscription_count() for p in self._topic_publishers.values()):
                 return
             time.sleep(0.05)
 
