@@ -22,6 +22,7 @@ from maple_controller.execution.controller import make_controller
 from maple_controller.modules.catalogue import CatalogueError
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.endpoints import quiet_publisher_events, quiet_subscription_events
+from maple_controller.ros.matching import once_heard
 from maple_controller.ros.shutdown import stopped_by_signals
 from maple_controller.software import ControlSoftware
 from maple_controller.software.parameters import SoftwareError
@@ -72,7 +73,7 @@ class HostedControl:
 class ControllerNode(Node):
     """The RM1.1 endpoints of one robot, answered by the control of the robots it shares with.
 
-    Subscriptions:
+    Subscriptions (made once <ns>/cmd_vel has `listeners` subscribers, see `matching`):
         <ns>/proximity, <ns>/light, <ns>/ground, <ns>/range_and_bearing
         (sensor_msgs/PointCloud2), all stamped with the control step.
 
@@ -80,8 +81,8 @@ class ControllerNode(Node):
         <ns>/cmd_vel (geometry_msgs/TwistStamped): the answer to each complete step.
     """
 
-    def __init__(self, robot: int, control: HostedControl) -> None:
-        """Serve robot `robot`, one of the robots `control` drives."""
+    def __init__(self, robot: int, control: HostedControl, listeners: int = 0) -> None:
+        """Serve robot `robot`, one of the robots `control` drives, once `listeners` listen."""
         super().__init__('controller', namespace=topics.robot_namespace(robot),
                          start_parameter_services=False)  # its parameters are the host's
         self.robot, self.control = robot, control
@@ -90,6 +91,9 @@ class ControllerNode(Node):
             topics.CMD_VEL.msg_type, topics.CMD_VEL.name, topics.CMD_VEL.qos,
             event_callbacks=quiet_publisher_events())
         control.answers[robot] = lambda _, msg: self._publisher.publish(msg)
+        once_heard(self, self._publisher, listeners, self._listen)
+
+    def _listen(self) -> None:
         for topic in topics.ROBOT_SENSOR_TOPICS:
             self.create_subscription(topic.msg_type, topic.name, self._keeper(topic.name),
                                      topic.qos, event_callbacks=quiet_subscription_events())
@@ -123,10 +127,12 @@ def host_nodes(host: Node) -> list[ControllerNode]:
         software (string): an AutoMoDe string, or a file holding one or YAML.
         profile (string): the module profile (default 'automode').
         seed (int): the episode seed (default 0).
+        listeners (int): subscribe to the readings only once each robot's cmd_vel has this
+            many subscribers (default 0; a graph episode passes the simulator and recorders).
     """
     value = {name: host.declare_parameter(name, default).value for name, default in (
         ('robot', 0), ('count', 1), ('robots', 20), ('software', ''),
-        ('profile', 'automode'), ('seed', 0))}
+        ('profile', 'automode'), ('seed', 0), ('listeners', 0))}
     first, count, robots = value['robot'], value['count'], value['robots']
     if not (0 <= first and 1 <= count and first + count <= robots):
         raise SoftwareError(f'robots {first}..{first + count - 1} are not in a swarm of {robots}')
@@ -134,7 +140,10 @@ def host_nodes(host: Node) -> list[ControllerNode]:
         raise SoftwareError('parameter software (an AutoMoDe string or a file) is required')
     control = HostedControl(first, count, robots, load_software(value['software']),
                             value['profile'], value['seed'])
-    return [ControllerNode(robot, control) for robot in range(first, first + count)]
+    if value['listeners'] < 0:
+        raise SoftwareError(f'parameter listeners must be >= 0, got {value["listeners"]}')
+    return [ControllerNode(robot, control, value['listeners'])
+            for robot in range(first, first + count)]
 
 
 def spin_nodes(nodes: Sequence[Node]) -> None:

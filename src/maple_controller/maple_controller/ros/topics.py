@@ -31,7 +31,15 @@ STREAM_QOS = QoSProfile(
 LATCHED_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-"""The last value stays available to late subscribers (final score, arena markers)."""
+"""The last value stays available to late subscribers (arena markers)."""
+
+SCORE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""A per-step value whose last one is final (the score): a subscriber of depth 1 joining late
+gets the latest one, so the final score stays latched, and the publisher keeps the last 100
+for resending to a reader that fell behind (with a depth of 1, a score that needed resending
+could be replaced before it was)."""
 
 
 @dataclass(frozen=True)
@@ -62,7 +70,7 @@ RANGE_AND_BEARING = Topic('range_and_bearing', PointCloud2, STREAM_QOS)
 CMD_VEL = Topic('cmd_vel', TwistStamped, STREAM_QOS)
 CLOCK = Topic('/clock', Clock, STREAM_QOS)
 TRACKING_POSES = Topic('/tracking/poses', PoseArray, STREAM_QOS)
-TRACKING_SCORE = Topic('/tracking/score', Float64, LATCHED_QOS)
+TRACKING_SCORE = Topic('/tracking/score', Float64, SCORE_QOS)
 ARENA_MARKERS = Topic('/arena/markers', MarkerArray, LATCHED_QOS)
 
 ROBOT_SENSOR_TOPICS = (PROXIMITY, LIGHT, GROUND, RANGE_AND_BEARING)

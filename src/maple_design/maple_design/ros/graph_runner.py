@@ -153,8 +153,9 @@ def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: in
                 record: Path | None, listener: ScoreListener) -> None:
     """Start the tracker, the controllers, the recorder (if any) and the simulator."""
     mission = cached_mission(spec.mission)
+    recorders = int(record is not None)
     graph.start('tracker', 'maple_tracking', 'tracker', mission=spec.mission,
-                exit_when_done='true')
+                exit_when_done='true', listeners=1 + recorders)
     listener.wait_for_tracker(graph, STARTUP_TIMEOUT_S)
     for first in range(0, mission.num_robots, robots_per_process):
         count = min(robots_per_process, mission.num_robots - first)
@@ -163,7 +164,8 @@ def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: in
         graph.persistent.add(name)
         graph.start(name, 'maple_controller', 'controller',
                     robot=first, count=count, robots=mission.num_robots,
-                    software=f'"{spec.software}"', profile=spec.profile, seed=spec.seed)
+                    software=f'"{spec.software}"', profile=spec.profile, seed=spec.seed,
+                    listeners=1 + recorders)
     if record is not None:
         graph.persistent.add('recorder')
         graph.start('recorder', 'maple_design', 'recorder', output=record,
@@ -171,7 +173,7 @@ def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: in
                     seed=spec.seed, software=f'"{spec.software}"', profile=spec.profile)
     graph.start('simulator', 'maple_sim', 'simulator', mission=spec.mission, seed=spec.seed,
                 substeps=spec.substeps, wait_for_tracker='true',
-                recorders=int(record is not None),
+                recorders=recorders,
                 step_timeout_s=STEP_TIMEOUT_S, exit_when_done='true')
 
 

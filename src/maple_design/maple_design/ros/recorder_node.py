@@ -9,27 +9,36 @@ recorded on simulated time, as the batch path records it.
 from __future__ import annotations
 
 from pathlib import Path
+import signal
 import sys
+import threading
+import time
 from typing import Callable
 
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
 from rclpy.clock import Clock as ROSClock
 from rclpy.clock import ClockType
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile
 from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from maple_controller.ros import topics
 from maple_controller.ros.endpoints import quiet_subscription_events
-from maple_controller.ros.shutdown import stopped_by_signals
 from maple_design.recording.mcap_file import RecordingWriter
 from maple_design.ros.episode_recording import contract_channels
 from maple_sim.ros.lockstep import RECORDER_PROGRESS
 
 MATCH_CHECK_S = 0.1
+DRAIN_QUIET_S = 0.3
+DRAIN_LIMIT_S = 5.0
+"""After Ctrl-C or SIGTERM the recorder keeps writing what has already reached it, until no
+message has come for `DRAIN_QUIET_S` (but for no longer than `DRAIN_LIMIT_S`): a launcher that
+stops it as soon as an episode's final score is out loses none of the messages still queued."""
 HISTORY_DEPTH = 100
 """Messages kept per topic for a recorder that falls behind (a lockstep simulator awaiting the
 recorder keeps it within a step or two; the latched score has a history of 1 otherwise)."""
@@ -67,7 +76,7 @@ class RecorderNode(Node):
                                       self._episode_metadata())
         self.count = 0
         self._progress: Publisher | None = None
-        self._subscriptions = [
+        self._contract_subscriptions = [
             self.create_subscription(topic.msg_type, name, self._keeper(name),
                                      deeper(topic.qos), raw=True,
                                      event_callbacks=quiet_subscription_events())
@@ -80,7 +89,7 @@ class RecorderNode(Node):
 
         A lockstep simulator awaiting recorders starts only then, so no message is lost.
         """
-        if all(subscription.get_publisher_count() for subscription in self._subscriptions):
+        if all(sub.get_publisher_count() for sub in self._contract_subscriptions):
             self._progress = self.create_publisher(
                 RECORDER_PROGRESS.msg_type, RECORDER_PROGRESS.name, RECORDER_PROGRESS.qos)
             self.destroy_timer(self._matching)
@@ -108,9 +117,30 @@ def deeper(qos: QoSProfile) -> QoSProfile:
                       reliability=qos.reliability, durability=qos.durability)
 
 
+def record_until_stopped(node: RecorderNode) -> None:
+    """Spin `node` until Ctrl-C or SIGTERM, then drain what has already arrived.
+
+    rclpy's own signal handling would shut the context down at once and drop every message
+    still queued, so the signals only raise a flag here and the spin loop looks at it.
+    """
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    while not stop.is_set():
+        executor.spin_once(timeout_sec=0.1)
+    deadline = time.monotonic() + DRAIN_LIMIT_S
+    while time.monotonic() < deadline:
+        before = node.count
+        executor.spin_once(timeout_sec=DRAIN_QUIET_S)
+        if node.count == before:
+            return
+
+
 def main(args: list[str] | None = None) -> int:
     """Record until shut down (Ctrl-C or SIGTERM), then finish the file."""
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = RecorderNode()
     except ValueError as error:
@@ -118,8 +148,7 @@ def main(args: list[str] | None = None) -> int:
         rclpy.try_shutdown()
         return 2
     try:
-        with stopped_by_signals():
-            rclpy.spin(node)
+        record_until_stopped(node)
     finally:
         node.writer.close()
         print(f'recorder: {node.count} messages in {node.writer.path}', file=sys.stderr)

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import sys
-import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from maple_controller.ros import conversions, topics
+from maple_controller.ros.matching import once_heard
 from maple_controller.ros.shutdown import stopped_by_signals
 from maple_sim.arena.mission import load_mission, MissionError
 from maple_tracking.objectives import objective_for, ObjectiveError
@@ -21,14 +22,17 @@ class TrackingNode(Node):
 
     Parameters:
         mission (string): a shipped mission name or a mission file (default 'aggregation').
-        exit_when_done (bool): exit shortly after the final score (default false).
+        exit_when_done (bool): exit once every reader has the final score (default false).
+        listeners (int): subscribe to the poses only once /tracking/score has this many
+            subscribers (default 0; a graph episode passes its launcher and recorders).
 
     Subscriptions:
         /tracking/poses (geometry_msgs/PoseArray): every robot's pose, one message per step.
 
     Publishers:
-        /tracking/score (std_msgs/Float64, transient local): the score after every step; the
-            last one, after step T, is the final score and stays latched.
+        /tracking/score (std_msgs/Float64, transient local, `topics.SCORE_QOS`): the score
+            after every step; the last one, after step T, is the final score and stays
+            latched.
     """
 
     def __init__(self) -> None:
@@ -36,12 +40,16 @@ class TrackingNode(Node):
         super().__init__('tracker')
         mission = load_mission(self.declare_parameter('mission', 'aggregation').value)
         self.exit_when_done = bool(self.declare_parameter('exit_when_done', False).value)
+        listeners = int(self.declare_parameter('listeners', 0).value)
+        if listeners < 0:
+            raise ValueError(f'parameter listeners must be >= 0, got {listeners}')
         self.keeper = ScoreKeeper(objective_for(mission), mission.num_robots,
                                   mission.duration_steps)
-        self._publisher = self.create_publisher(
+        self.score_publisher = self.create_publisher(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name, topics.TRACKING_SCORE.qos)
-        self.create_subscription(topics.TRACKING_POSES.msg_type, topics.TRACKING_POSES.name,
-                                 self._on_poses, topics.TRACKING_POSES.qos)
+        once_heard(self, self.score_publisher, listeners, lambda: self.create_subscription(
+            topics.TRACKING_POSES.msg_type, topics.TRACKING_POSES.name, self._on_poses,
+            topics.TRACKING_POSES.qos))
 
     def _on_poses(self, msg: object) -> None:
         try:
@@ -57,18 +65,20 @@ class TrackingNode(Node):
         if self.keeper.finished:  # said before the score goes out, which may end the run
             self.get_logger().info(f'final score {score} ({len(self.keeper.missing_steps)} '
                                    'steps missing)')
-        self._publisher.publish(conversions.score_to_msg(score))
+        self.score_publisher.publish(conversions.score_to_msg(score))
 
 
-def serve(node: TrackingNode, linger_s: float = 1.0) -> None:
-    """Spin until shut down, or (exit_when_done) until `linger_s` after the final score."""
+def serve(node: TrackingNode, ack_timeout_s: float = 5.0) -> None:
+    """Spin until shut down, or (exit_when_done) until every reader has the final score.
+
+    Exiting before the readers acknowledge the last scores could lose them; a reader that
+    never acknowledges holds the tracker no longer than `ack_timeout_s`.
+    """
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     while not (node.exit_when_done and node.keeper.finished):
         executor.spin_once(timeout_sec=0.1)
-    deadline = time.monotonic() + linger_s  # late acknowledgements of the final score
-    while time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
+    node.score_publisher.wait_for_all_acked(Duration(seconds=ack_timeout_s))
 
 
 def main(args: list[str] | None = None) -> int:
@@ -76,7 +86,7 @@ def main(args: list[str] | None = None) -> int:
     rclpy.init(args=args)
     try:
         node = TrackingNode()
-    except (MissionError, ObjectiveError) as error:
+    except (MissionError, ObjectiveError, ValueError) as error:
         print(f'tracker: {error}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
