@@ -1,6 +1,7 @@
 """Check our simulator against the ARGoS3 reference scores of six control softwares (issue 5).
 
-Run: `ros2_ws/enter python bench/fidelity.py [--seeds 1-30] [--jobs 1] [--out FILE]`.
+Run: `ros2_ws/enter python bench/fidelity.py [--seeds 1-30] [--jobs 1] [--out FILE]`, or
+`... --windows 10` for the window study below.
 
 For each case of `../shared/reference/argos-fidelity-public.json` (ARGoS3 scores on seeds
 1-30; read the .md beside it), the case's control software runs on the case's mission and
@@ -8,6 +9,11 @@ module profile through the batch path `episode` uses (`run_episodes`), on 30 see
 A case passes when a two-sided Wilcoxon rank-sum test does not tell the two samples apart at
 95 % and the medians are within 0.05 (aggregation) or max(1, 10 % of the ARGoS median)
 (foraging). The Markdown table is printed and written to `bench/results/fidelity.md`.
+
+One set of 30 seeds can fail by chance: a faithful simulator fails each case's test on about
+5 % of seed sets. `--windows K` runs our seeds 1 .. 30 K and judges each of the K consecutive
+sets of 30 seeds on its own, and all of them pooled (more power against a real difference);
+the table goes to `bench/results/fidelity-windows.md`.
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ from maple_design.episodes.spec import EpisodeSpec
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT.parent / 'shared' / 'reference' / 'argos-fidelity-public.json'
 RESULTS = ROOT / 'bench' / 'results' / 'fidelity.md'
+WINDOW_RESULTS = ROOT / 'bench' / 'results' / 'fidelity-windows.md'
 SIGNIFICANCE = 0.05
 """A p-value below this tells the two distributions apart (the 95 % test)."""
 AGGREGATION_MEDIAN_TOLERANCE = 0.05
@@ -141,6 +148,40 @@ def markdown_table(results: Sequence[CaseResult]) -> str:
     return '\n'.join(lines)
 
 
+def window_row(case: FidelityCase, scores: Sequence[float]) -> str:
+    """Return one case's line of the window study: failing windows, and the pooled comparison.
+
+    `scores` are ours on seeds 1 .. len(scores), cut into windows as long as the reference.
+    """
+    size = len(case.argos_scores)
+    windows = [compare(case, scores[start:start + size])
+               for start in range(0, len(scores) - size + 1, size)]
+    failing = [f'{w * size + 1}-{(w + 1) * size}'
+               for w, result in enumerate(windows) if not result.passed]
+    pooled = compare(case, scores)
+    lowest = min(result.p_value for result in windows)
+    verdict = 'pass' if pooled.passed else 'FAIL'
+    listed = ', '.join(failing) or '-'
+    return (f'| {case.name} | {pooled.argos_median:g} | {pooled.median:g} '
+            f'| {pooled.p_value:.3f} | {verdict} | {len(failing)} of {len(windows)} '
+            f'| {lowest:.3f} | {listed} |')
+
+
+def window_study(cases: Sequence[FidelityCase], windows: int, jobs: int) -> str:
+    """Run every case on seeds 1 .. 30 `windows` and return the study's Markdown."""
+    lines = [f'Fidelity to ARGoS3 by windows of 30 seeds (reference seeds 1-30; ours 1-'
+             f'{30 * windows} in {windows} windows; two-sided Wilcoxon rank-sum at 95 %)', '',
+             '| case | ARGoS median | ours median (pooled) | pooled p | pooled '
+             '| windows failing | lowest window p | failing windows |',
+             '|---|---:|---:|---:|---|---|---:|---|']
+    for case in cases:
+        seeds = range(1, len(case.argos_scores) * windows + 1)
+        result = run_case(case, seeds, jobs)
+        lines.append(window_row(case, result.scores))
+        print(lines[-1], file=sys.stderr)
+    return '\n'.join(lines)
+
+
 def parse_arguments(argv: Sequence[str]) -> argparse.Namespace:
     """The command line of the fidelity check."""
     commands = argparse.ArgumentParser(description=__doc__,
@@ -148,7 +189,10 @@ def parse_arguments(argv: Sequence[str]) -> argparse.Namespace:
     commands.add_argument('--seeds', default='1-30', help='our seeds (default 1-30)')
     commands.add_argument('--jobs', type=int, default=1, help='worker processes')
     commands.add_argument('--cases', nargs='*', help='only these case names')
-    commands.add_argument('--out', type=Path, default=RESULTS, help='Markdown file to write')
+    commands.add_argument('--windows', type=int, help='the window study: this many sets of 30 '
+                          'seeds (seeds 1 .. 30 K), each judged on its own, and pooled')
+    commands.add_argument('--out', type=Path, help='Markdown file to write (default '
+                          'bench/results/fidelity.md, or fidelity-windows.md)')
     return commands.parse_args(argv)
 
 
@@ -157,6 +201,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_arguments(sys.argv[1:] if argv is None else argv)
     seeds = parse_seed_ranges(args.seeds)
     cases = [case for case in load_cases() if not args.cases or case.name in args.cases]
+    if args.windows:
+        text = window_study(cases, args.windows, args.jobs)
+        print(text)
+        (args.out or WINDOW_RESULTS).write_text(text + '\n')
+        return 0
     results = []
     for case in cases:
         results.append(run_case(case, seeds, args.jobs))
@@ -165,8 +214,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     header = (f'Fidelity to ARGoS3 (reference seeds 1-30, ours {args.seeds}; two-sided '
               f'Wilcoxon rank-sum at 95 %)\n\n')
     print(header + table)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(header + table + '\n')
+    out = args.out or RESULTS
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(header + table + '\n')
     return 0 if all(result.passed for result in results) else 1
 
 
