@@ -269,7 +269,10 @@ def report(comparisons: Sequence[Comparison], args: argparse.Namespace) -> str:
              '', '| problem | budget | designs | ours median | irace median | p | ours is | '
                  'wall time irace / ours |',
              '|---|---:|---:|---:|---:|---:|---|---:|']
-    return '\n'.join(lines + [c.row() for c in comparisons]) + '\n'
+    designs = ['', 'Quality of each design, by design seed:', '']
+    designs += [f'- {c.problem} at {c.budget}: ours {", ".join(f"{q:.4g}" for q in c.ours)}; '
+                f'irace {", ".join(f"{q:.4g}" for q in c.irace)}' for c in comparisons]
+    return '\n'.join(lines + [c.row() for c in comparisons] + designs) + '\n'
 
 
 def main(argv: list[str] | None = None) -> int:

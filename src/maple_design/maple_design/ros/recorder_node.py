@@ -117,15 +117,20 @@ def deeper(qos: QoSProfile) -> QoSProfile:
                       reliability=qos.reliability, durability=qos.durability)
 
 
-def record_until_stopped(node: RecorderNode) -> None:
-    """Spin `node` until Ctrl-C or SIGTERM, then drain what has already arrived.
+def stop_requests() -> threading.Event:
+    """Return an event that Ctrl-C or SIGTERM sets from now on.
 
     rclpy's own signal handling would shut the context down at once and drop every message
-    still queued, so the signals only raise a flag here and the spin loop looks at it.
+    still queued, so the signals only raise this flag, which the spin loop looks at.
     """
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
+    return stop
+
+
+def record_until_stopped(node: RecorderNode, stop: threading.Event) -> None:
+    """Spin `node` until `stop` is set, then drain what has already arrived."""
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     while not stop.is_set():
@@ -140,6 +145,7 @@ def record_until_stopped(node: RecorderNode) -> None:
 
 def main(args: list[str] | None = None) -> int:
     """Record until shut down (Ctrl-C or SIGTERM), then finish the file."""
+    stop = stop_requests()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = RecorderNode()
@@ -148,7 +154,7 @@ def main(args: list[str] | None = None) -> int:
         rclpy.try_shutdown()
         return 2
     try:
-        record_until_stopped(node)
+        record_until_stopped(node, stop)
     finally:
         node.writer.close()
         print(f'recorder: {node.count} messages in {node.writer.path}', file=sys.stderr)
