@@ -138,10 +138,10 @@ def host_nodes(host: Node) -> list[ControllerNode]:
         raise SoftwareError(f'robots {first}..{first + count - 1} are not in a swarm of {robots}')
     if not value['software']:
         raise SoftwareError('parameter software (an AutoMoDe string or a file) is required')
+    if value['listeners'] < 0:
+        raise ValueError(f'parameter listeners must be >= 0, got {value["listeners"]}')
     control = HostedControl(first, count, robots, load_software(value['software']),
                             value['profile'], value['seed'])
-    if value['listeners'] < 0:
-        raise SoftwareError(f'parameter listeners must be >= 0, got {value["listeners"]}')
     return [ControllerNode(robot, control, value['listeners'])
             for robot in range(first, first + count)]
 
