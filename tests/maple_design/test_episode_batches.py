@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from hypothesis import given
+from hypothesis import strategies as st
 import pytest
 
 from maple_design.episodes.batch_runner import EpisodeError, run_batch
-from maple_design.episodes.process_pool import batches
+from maple_design.episodes.process_pool import balanced_batch_size, batches
 from maple_design.episodes.spec import EpisodeSpec
 
 EXPLORATION = '--fsm-config --nstates 1 --s0 0 --rwm0 50'
@@ -27,3 +29,20 @@ def test_a_batch_mixing_sub_steps_is_refused():
 def test_a_sub_step_count_below_one_is_a_user_error():
     with pytest.raises(EpisodeError, match='substeps must be an integer >= 1'):
         run_batch([EpisodeSpec('foraging', 1, EXPLORATION, 'automode', 0)])
+
+
+@given(count=st.integers(1, 3000), jobs=st.integers(1, 8), limit=st.integers(1, 64))
+def test_batches_are_equal_within_one_and_as_few_per_worker_as_the_limit_allows(count, jobs,
+                                                                                 limit):
+    size = balanced_batch_size(count, jobs, limit)
+    fewest_rounds = -(-count // (jobs * limit))
+    assert 1 <= size <= limit
+    assert -(-count // size) <= jobs * fewest_rounds
+
+
+def test_a_call_of_55_episodes_on_2_workers_is_cut_in_two_batches_each():
+    specs = [EpisodeSpec('foraging', seed, '--fsm-config --nstates 1 --s0 0 --rwm0 5')
+             for seed in range(55)]
+    size = balanced_batch_size(len(specs), 2, 16)
+    assert size == 14
+    assert [len(batch) for batch in batches(specs, size)] == [14, 14, 14, 13]

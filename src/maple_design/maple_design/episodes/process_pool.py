@@ -41,8 +41,16 @@ def _run_indexed(specs: list[EpisodeSpec], indices: list[int],
 
 
 def balanced_batch_size(count: int, jobs: int, batch_size: int) -> int:
-    """Return a batch size that gives every worker work when there are few episodes."""
-    return max(1, min(batch_size, -(-count // jobs)))
+    """Return the size that cuts `count` episodes into equal batches for `jobs` workers.
+
+    Each worker gets as few batches as batches of at most `batch_size` allow, and the batches
+    are as large as that number lets them be, so no worker waits for another's short last
+    batch, and none steps a batch much smaller than the rest (a small batch costs nearly as
+    much per step as a large one). The results do not depend on it: episodes are independent
+    of their batch.
+    """
+    rounds = max(1, -(-count // (jobs * batch_size)))  # batches per worker
+    return max(1, -(-count // (jobs * rounds)))
 
 
 class EpisodePool:
