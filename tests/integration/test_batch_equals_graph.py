@@ -7,7 +7,6 @@ simulated time.
 
 from __future__ import annotations
 
-import importlib.resources
 import json
 from pathlib import Path
 import subprocess
@@ -19,6 +18,7 @@ from maple_controller import randomness
 from maple_controller.randomness import Stream
 from maple_controller.ros import topics
 from maple_design.ros.episode_recording import read_messages, read_tracking
+from support.design_runs import shortened_mission
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
 
@@ -33,13 +33,6 @@ CHOCOLATE = ('--fsm-config --nstates 2 --s0 0 --rwm0 4 --n0 1 --n0x0 0 --c0x0 0 
 WEIGHTS = 10 * randomness.uniform(7, Stream.EVOLUTION, 0, 0, np.arange(50)) - 5
 EVOSTICK = ('--nn-config --ninputs 24 --noutputs 2 --weights '
             + ' '.join(f'{w:.4f}' for w in WEIGHTS))
-
-
-def short_mission(tmp_path: Path, name: str, duration_s: float = 8.0) -> Path:
-    text = (importlib.resources.files('maple_sim') / 'missions' / f'{name}.yaml').read_text()
-    path = tmp_path / f'{name}.yaml'
-    path.write_text(text.replace('duration_s: 120', f'duration_s: {duration_s}'))
-    return path
 
 
 def pose_log_lags_ns(recording: Path) -> list[int]:
@@ -65,11 +58,11 @@ def episode(mission: Path, software: str, record: Path, *extra: str) -> dict:
 @pytest.mark.parametrize('mission_name', ['foraging', 'aggregation'])
 def test_graph_and_batch_give_the_same_score_and_recorded_poses(tmp_path, software,
                                                                  mission_name):
-    mission = short_mission(tmp_path, mission_name)
+    mission = shortened_mission(tmp_path, mission_name, 8.0)
     batch = episode(mission, software, tmp_path / 'batch')
     graph = episode(mission, software, tmp_path / 'graph', '--graph')
     assert graph['scores'] == batch['scores']
-    name = f'{mission_name}-seed5.mcap'
+    name = f'{mission.stem}-seed5.mcap'
     batch_tracking = read_tracking(tmp_path / 'batch' / name)
     graph_tracking = read_tracking(tmp_path / 'graph' / name)
     assert graph_tracking.steps.tolist() == batch_tracking.steps.tolist() == list(range(81))

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import importlib.resources
 from pathlib import Path
 import shutil
 import struct
@@ -12,6 +11,7 @@ import subprocess
 import pytest
 
 from maple_design.recording.mcap_reading import read_recording, RecordingError
+from support.design_runs import shortened_mission
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
 
@@ -28,14 +28,12 @@ CHOCOLATE = ('--fsm-config --nstates 2 --s0 0 --rwm0 4 --n0 1 --n0x0 0 --c0x0 0 
 def whole(tmp_path_factory) -> Path:
     """A batch recording of 20 robots for 8 s: a few compressed chunks."""
     folder = tmp_path_factory.mktemp('recordings')
-    text = (importlib.resources.files('maple_sim') / 'missions' / 'aggregation.yaml').read_text()
-    mission = folder / 'aggregation.yaml'
-    mission.write_text(text.replace('duration_s: 120', 'duration_s: 8'))
+    mission = shortened_mission(folder, 'aggregation', 8.0)
     result = subprocess.run([ROS2, 'run', 'maple_design', 'episode', '--mission', str(mission),
                              '--software', CHOCOLATE, '--seeds', '5', '--record', str(folder)],
                             env=ros_environment(), capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
-    return folder / 'aggregation-seed5.mcap'
+    return folder / f'{mission.stem}-seed5.mcap'
 
 
 def replay(*arguments: str, cwd: Path | None = None) -> subprocess.CompletedProcess:

@@ -9,7 +9,6 @@ episodes running at once (each on its own ROS_DOMAIN_ID) score and record as the
 from __future__ import annotations
 
 from collections import Counter
-import importlib.resources
 import json
 import os
 from pathlib import Path
@@ -21,6 +20,7 @@ import pytest
 
 from maple_design.recording.mcap_reading import read_recording
 from maple_design.ros.episode_recording import read_tracking
+from support.design_runs import shortened_mission
 from support.process_tree import alive, command_line, descendants
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
@@ -31,13 +31,6 @@ ROS2 = str(WORKSPACE / 'bin' / 'ros2')
 CHOCOLATE = ('--fsm-config --nstates 2 --s0 0 --rwm0 4 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.57 '
              '--s1 2 --n1 1 --n1x0 0 --c1x0 2 --p1x0 0.57')
 STARTUP_TIMEOUT_S = 90.0
-
-
-def mission_file(tmp_path: Path, name: str, duration_s: float) -> Path:
-    text = (importlib.resources.files('maple_sim') / 'missions' / f'{name}.yaml').read_text()
-    path = tmp_path / f'{name}-{duration_s:g}s.yaml'
-    path.write_text(text.replace('duration_s: 120', f'duration_s: {duration_s}'))
-    return path
 
 
 def episode_command(mission: Path, seed: int, record: Path, *extra: str) -> list[str]:
@@ -93,7 +86,7 @@ def batch_tracking(mission: Path, seed: int, folder: Path) -> object:
 
 
 def test_a_killed_controller_process_ends_the_episode_naming_its_robots(tmp_path):
-    mission = mission_file(tmp_path, 'aggregation', 60.0)
+    mission = shortened_mission(tmp_path, 'aggregation', 60.0)
     launcher = start_graph(episode_command(mission, 5, tmp_path / 'graph',
                                            '--graph', '--robots-per-process', '10'))
     pids: set[int] = set()
@@ -120,7 +113,7 @@ def test_a_killed_controller_process_ends_the_episode_naming_its_robots(tmp_path
 
 
 def test_a_killed_launcher_takes_every_process_of_its_graph_with_it(tmp_path):
-    mission = mission_file(tmp_path, 'aggregation', 60.0)
+    mission = shortened_mission(tmp_path, 'aggregation', 60.0)
     launcher = start_graph(episode_command(mission, 5, tmp_path / 'graph', '--graph'))
     pids: set[int] = set()
     try:
@@ -148,8 +141,8 @@ def run_together(commands: list[list[str]], cwd: Path) -> subprocess.CompletedPr
 
 
 def test_two_graph_episodes_at_once_score_and_record_as_they_do_alone(tmp_path):
-    episodes = [(mission_file(tmp_path, 'aggregation', 8.0), 5),
-                (mission_file(tmp_path, 'foraging', 8.0), 6)]
+    episodes = [(shortened_mission(tmp_path, 'aggregation', 8.0), 5),
+                (shortened_mission(tmp_path, 'foraging', 8.0), 6)]
     alone, together = [], []
     for index, (mission, seed) in enumerate(episodes):
         command = episode_command(mission, seed, tmp_path / f'alone{index}', '--graph')

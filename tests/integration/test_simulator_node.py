@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.resources
 from pathlib import Path
 import subprocess
 import sys
@@ -13,19 +12,13 @@ import pytest
 from maple_controller.reference_model import WheelCommand
 from maple_sim.arena.mission import load_mission
 from maple_sim.simulation import BatchSimulation
+from support.design_runs import shortened_mission
 from support.ros_processes import in_loopback_namespace, ros_environment
 
 DRIVER = Path(__file__).parents[1] / 'support' / 'scripted_swarm.py'
 WHEELS = (0.1, 0.12)
 
 pytestmark = [pytest.mark.graph, pytest.mark.slow]
-
-
-def short_mission(tmp_path: Path, duration_s: float = 5.0) -> Path:
-    text = (importlib.resources.files('maple_sim') / 'missions' / 'foraging.yaml').read_text()
-    path = tmp_path / 'short-foraging.yaml'
-    path.write_text(text.replace('duration_s: 120', f'duration_s: {duration_s}'))
-    return path
 
 
 def batch_episode(mission_path: Path, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -42,7 +35,7 @@ def batch_episode(mission_path: Path, seed: int) -> tuple[np.ndarray, np.ndarray
 
 
 def test_the_graph_episode_equals_the_batch_episode_bit_for_bit(tmp_path):
-    mission = short_mission(tmp_path)
+    mission = shortened_mission(tmp_path, 'foraging', 5.0)
     out = tmp_path / 'graph.npz'
     command = [sys.executable, str(DRIVER), '--mission', str(mission), '--seed', '5', '--out',
                str(out)]
