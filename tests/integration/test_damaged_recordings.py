@@ -106,7 +106,7 @@ def test_replay_info_summarises_topics_counts_duration_and_metadata(whole, tmp_p
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
     assert lines[0].endswith('8.000 s (from 0.000 s)') and '104 topics' in lines[0]
-    for expected in ('  mission: aggregation', '  seed: 5', f'  software: {CHOCOLATE}',
+    for expected in ('  mission: short-aggregation', '  seed: 5', f'  software: {CHOCOLATE}',
                      '  profile: automode'):
         assert expected in lines
     assert any(line.split() == ['/tracking/poses', 'geometry_msgs/msg/PoseArray', '81']
