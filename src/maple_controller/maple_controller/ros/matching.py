@@ -19,16 +19,21 @@ from rclpy.publisher import Publisher
 MATCH_CHECK_S = 0.05
 
 
-def once_heard(node: Node, publisher: Publisher, listeners: int,
-               then: Callable[[], None]) -> None:
-    """Call `then` once `publisher` has at least `listeners` subscriptions (now, if it has)."""
-    if publisher.get_subscription_count() >= listeners:
+def once(node: Node, ready: Callable[[], bool], then: Callable[[], None]) -> None:
+    """Call `then` once `ready()` holds (now, if it does), asking on `node`'s steady clock."""
+    if ready():
         then()
         return
 
     def check() -> None:
-        if publisher.get_subscription_count() >= listeners:
+        if ready():
             node.destroy_timer(timer)
             then()
 
     timer = node.create_timer(MATCH_CHECK_S, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
+def once_heard(node: Node, publisher: Publisher, listeners: int,
+               then: Callable[[], None]) -> None:
+    """Call `then` once `publisher` has at least `listeners` subscriptions (now, if it has)."""
+    once(node, lambda: publisher.get_subscription_count() >= listeners, then)

@@ -17,8 +17,6 @@ from typing import Callable
 
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
-from rclpy.clock import Clock as ROSClock
-from rclpy.clock import ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -29,11 +27,11 @@ from rosgraph_msgs.msg import Clock
 
 from maple_controller.ros import topics
 from maple_controller.ros.endpoints import quiet_subscription_events
+from maple_controller.ros.matching import once
 from maple_design.recording.mcap_file import RecordingWriter
 from maple_design.ros.episode_recording import contract_channels
 from maple_sim.ros.lockstep import RECORDER_PROGRESS
 
-MATCH_CHECK_S = 0.1
 DRAIN_QUIET_S = 0.3
 DRAIN_LIMIT_S = 5.0
 """After Ctrl-C or SIGTERM the recorder keeps writing what has already reached it, until no
@@ -41,7 +39,7 @@ message has come for `DRAIN_QUIET_S` (but for no longer than `DRAIN_LIMIT_S`): a
 stops it as soon as an episode's final score is out loses none of the messages still queued."""
 HISTORY_DEPTH = 100
 """Messages kept per topic for a recorder that falls behind (a lockstep simulator awaiting the
-recorder keeps it within a step or two; the latched score has a history of 1 otherwise)."""
+recorder keeps it within a step or two)."""
 
 
 class RecorderNode(Node):
@@ -81,18 +79,16 @@ class RecorderNode(Node):
                                      deeper(topic.qos), raw=True,
                                      event_callbacks=quiet_subscription_events())
             for name, topic in topics.all_topics(robots)]
-        self._matching = self.create_timer(MATCH_CHECK_S, self._report_when_matched,
-                                           clock=ROSClock(clock_type=ClockType.STEADY_TIME))
+        once(self, lambda: all(sub.get_publisher_count() for sub in self._contract_subscriptions),
+             self._offer_progress)
 
-    def _report_when_matched(self) -> None:
-        """Offer /recorder/progress once every topic has a publisher.
+    def _offer_progress(self) -> None:
+        """Offer /recorder/progress, once every topic has a publisher.
 
         A lockstep simulator awaiting recorders starts only then, so no message is lost.
         """
-        if all(sub.get_publisher_count() for sub in self._contract_subscriptions):
-            self._progress = self.create_publisher(
-                RECORDER_PROGRESS.msg_type, RECORDER_PROGRESS.name, RECORDER_PROGRESS.qos)
-            self.destroy_timer(self._matching)
+        self._progress = self.create_publisher(
+            RECORDER_PROGRESS.msg_type, RECORDER_PROGRESS.name, RECORDER_PROGRESS.qos)
 
     def _episode_metadata(self) -> dict[str, str]:
         untyped = ParameterDescriptor(dynamic_typing=True)
