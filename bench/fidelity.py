@@ -97,6 +97,11 @@ class CaseResult:
         close = abs(self.median - self.argos_median) <= self.tolerance + 1e-9
         return self.p_value >= SIGNIFICANCE and close
 
+    @property
+    def verdict(self) -> str:
+        """'pass' or 'FAIL', as the tables print it."""
+        return 'pass' if self.passed else 'FAIL'
+
 
 def load_cases(path: Path = REFERENCE) -> list[FidelityCase]:
     """Return the cases of the reference file, in file order.
@@ -141,29 +146,26 @@ def markdown_table(results: Sequence[CaseResult]) -> str:
     lines = ['| case | mission | profile | ARGoS median | ours median | tolerance | p-value '
              '| result |', '|---|---|---|---:|---:|---:|---:|---|']
     for result in results:
-        verdict = 'pass' if result.passed else 'FAIL'
         lines.append(f'| {result.case.name} | {result.case.mission} | {result.case.profile} '
                      f'| {result.argos_median:g} | {result.median:g} | {result.tolerance:g} '
-                     f'| {result.p_value:.3f} | {verdict} |')
+                     f'| {result.p_value:.3f} | {result.verdict} |')
     return '\n'.join(lines)
 
 
-def window_row(case: FidelityCase, scores: Sequence[float]) -> str:
+def window_row(pooled: CaseResult) -> str:
     """Return one case's line of the window study: failing windows, and the pooled comparison.
 
-    `scores` are ours on seeds 1 .. len(scores), cut into windows as long as the reference.
+    `pooled` holds ours on seeds 1 .. n, cut here into windows as long as the reference.
     """
-    size = len(case.argos_scores)
+    case, scores, size = pooled.case, pooled.scores, len(pooled.case.argos_scores)
     windows = [compare(case, scores[start:start + size])
                for start in range(0, len(scores) - size + 1, size)]
     failing = [f'{w * size + 1}-{(w + 1) * size}'
                for w, result in enumerate(windows) if not result.passed]
-    pooled = compare(case, scores)
     lowest = min(result.p_value for result in windows)
-    verdict = 'pass' if pooled.passed else 'FAIL'
     listed = ', '.join(failing) or '-'
     return (f'| {case.name} | {pooled.argos_median:g} | {pooled.median:g} '
-            f'| {pooled.p_value:.3f} | {verdict} | {len(failing)} of {len(windows)} '
+            f'| {pooled.p_value:.3f} | {pooled.verdict} | {len(failing)} of {len(windows)} '
             f'| {lowest:.3f} | {listed} |')
 
 
@@ -177,7 +179,7 @@ def window_study(cases: Sequence[FidelityCase], windows: int, jobs: int) -> str:
     for case in cases:
         seeds = range(1, len(case.argos_scores) * windows + 1)
         result = run_case(case, seeds, jobs)
-        lines.append(window_row(case, result.scores))
+        lines.append(window_row(result))
         print(lines[-1], file=sys.stderr)
     return '\n'.join(lines)
 

@@ -56,7 +56,7 @@ def test_the_window_study_judges_each_set_of_30_seeds_and_the_pool(fidelity):
     case = next(c for c in fidelity.load_cases() if c.name == 'chocolate-foraging-1')
     faithful = list(case.argos_scores)
     shifted = [score + 5.0 for score in case.argos_scores]
-    row = fidelity.window_row(case, faithful + shifted + faithful)
+    row = fidelity.window_row(fidelity.compare(case, faithful + shifted + faithful))
     cells = [cell.strip() for cell in row.strip('|').split('|')]
     assert cells[0] == 'chocolate-foraging-1' and cells[1] == '27.5'
     assert cells[5] == '1 of 3' and cells[7] == '31-60'
