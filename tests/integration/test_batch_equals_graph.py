@@ -13,6 +13,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from rclpy.time import Time
 
 from maple_controller import randomness
 from maple_controller.randomness import Stream
@@ -37,8 +38,7 @@ EVOSTICK = ('--nn-config --ninputs 24 --noutputs 2 --weights '
 
 def pose_log_lags_ns(recording: Path) -> list[int]:
     """Each recorded pose's stamp minus its log time (the recorder's simulated clock)."""
-    return [record.msg.header.stamp.sec * 10**9 + record.msg.header.stamp.nanosec
-            - record.log_time_ns
+    return [Time.from_msg(record.msg.header.stamp).nanoseconds - record.log_time_ns
             for record in read_messages(recording, frozenset({topics.TRACKING_POSES.name}))]
 
 
