@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -117,3 +119,43 @@ def test_a_race_is_a_pure_function_of_its_inputs():
     first = run_race(*args, Scripted(lambda c, t: rng_costs[c - 1, t]), 1)
     again = run_race(*args, Scripted(lambda c, t: rng_costs[c - 1, t]), 1)
     assert first == again
+
+
+class Foreseen:
+    """Records what the race foresees before each call (the first `limit` runs of each)."""
+
+    def __init__(self, limit):
+        self.limit, self.calls = limit, []
+
+    def __call__(self, runs):
+        self.calls.append([(c.id, t.index) for c, t in itertools.islice(runs, self.limit)])
+
+
+def test_the_race_foresees_the_runs_it_would_ask_next_if_nobody_were_eliminated():
+    # elite 99 has results on old tasks 0..1; order: new task 5, old 0, 1, then unseen 6..
+    old = {(99, t): 9.0 for t in range(2)}
+    order = tasks(1, 5) + tasks(2) + tasks(5, 6)
+    evaluate, foresee = Scripted(lambda c, t: float(c)), Foreseen(7)
+    run_race(candidates([99, 1, 2]), order, old, 1000, 1, SETTINGS, evaluate, 2, foresee)
+    assert evaluate.calls[0] == ([99, 1, 2], [5])
+    # before task 5: 1 and 2 on the old tasks (99 has them), then all three on task 6...
+    assert foresee.calls[0] == [(1, 0), (2, 0), (1, 1), (2, 1), (99, 6), (1, 6), (2, 6)]
+    assert foresee.calls[1][:4] == [(1, 1), (2, 1), (99, 6), (1, 6)]  # before old task 0
+    assert len(foresee.calls) == len(evaluate.calls)
+
+
+def test_the_race_foresees_no_more_runs_than_its_budget_has_left():
+    evaluate, foresee = Scripted(lambda c, t: float(c)), Foreseen(1000)
+    run_race(candidates(range(1, 5)), tasks(20), {}, 14, 1, SETTINGS, evaluate, 1, foresee)
+    # 4 candidates, budget 14: after the first task's 4 runs, 10 are left
+    assert foresee.calls[0] == [(c, t) for t in (1, 2) for c in (1, 2, 3, 4)] + [(1, 3), (2, 3)]
+    assert [len(ahead) for ahead in foresee.calls] == [10, 6, 2]  # then no budget for task 3
+
+
+def test_foresight_changes_nothing_the_race_does():
+    rng_costs = np.random.default_rng(3).normal(size=(20, 40))
+    args = (candidates(range(1, 21)), tasks(40), {}, 400, 3, SETTINGS)
+    blind = Scripted(lambda c, t: rng_costs[c - 1, t])
+    seeing = Scripted(lambda c, t: rng_costs[c - 1, t])
+    assert run_race(*args, blind, 1) == run_race(*args, seeing, 1, Foreseen(50))
+    assert blind.calls == seeing.calls

@@ -115,6 +115,17 @@ def test_two_jobs_give_the_same_best_and_journal(mission, uninterrupted, tmp_pat
         (uninterrupted / 'best' / 'software.txt').read_text()
 
 
+def test_lookahead_changes_the_batches_only(mission, uninterrupted, tmp_path):
+    # the uninterrupted run tops small race steps up to one batch (16); this one never does
+    out = tmp_path / 'no-lookahead'
+    result = subprocess.run(race_command(mission, out, '--lookahead', '0'),
+                            env=ros_environment(), capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert journal_rows(out) == journal_rows(uninterrupted)
+    for name in ('best/software.txt', 'race.log'):
+        assert (out / name).read_text() == (uninterrupted / name).read_text(), name
+
+
 def one_line_error(capsys, argv: list[str]) -> str:
     assert main(argv) == 2
     lines = capsys.readouterr().err.strip().splitlines()
@@ -128,6 +139,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
     (['--budget', '100'], 'below the minimum of 728 runs'),
     (['--method', 'evostick', '--budget', '999'], 'below the minimum of 1000 runs'),
     (['--substeps', '0'], '--substeps must be at least 1, got 0'),
+    (['--lookahead', '-1'], '--lookahead must not be negative, got -1'),
 ])
 def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, message):
     out = tmp_path / 'run'

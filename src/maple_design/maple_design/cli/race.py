@@ -81,6 +81,10 @@ def parser() -> argparse.ArgumentParser:
     commands.add_argument('--seed', type=int, default=1, help='the run seed')
     commands.add_argument('--jobs', type=int, default=1, help='worker processes')
     commands.add_argument('--batch-size', type=int, default=16, help='episodes per batch')
+    commands.add_argument('--lookahead', type=int,
+                          help='top up a race step that runs fewer episodes to this many with '
+                          'the runs it foresees (default: jobs x batch size; 0: off; the '
+                          'results are the same)')
     commands.add_argument('--out', type=Path, help='the run folder (default runs/...)')
     commands.add_argument('--resume', type=Path, help='finish the run in this folder')
     commands.add_argument('--profile', default='automode', choices=[p.name for p in PROFILES])
@@ -111,6 +115,11 @@ def backend_options(args: argparse.Namespace) -> BackendOptions:
     """The backend the command line asks for."""
     return BackendOptions(args.backend, args.jobs, args.scheduler, args.cluster,
                           args.cluster_config)
+
+
+def lookahead_of(args: argparse.Namespace) -> int:
+    """The episodes a race step is topped up to: --lookahead, or one batch per worker."""
+    return args.jobs * args.batch_size if args.lookahead is None else args.lookahead
 
 
 def prepare(args: argparse.Namespace) -> tuple[RunConfig, Path]:
@@ -170,7 +179,8 @@ def design(config: RunConfig, folder: Path, args: argparse.Namespace) -> str:
     journal = Journal(folder / 'journal.sqlite', config.identity())
     with open_backend(backend_options(args)) as pool:
         try:
-            run = DesignRun(config, journal, pool, args.batch_size, bar.advance)
+            run = DesignRun(config, journal, pool, args.batch_size, bar.advance,
+                            lookahead_of(args))
             outcome = run.run()
             post_scores = post_evaluate(run, outcome.best, config.post_eval)
         finally:
@@ -236,6 +246,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.jobs < 1 or args.batch_size < 1:
             raise EpisodeError('--jobs and --batch-size must be at least 1')
+        if args.lookahead is not None and args.lookahead < 0:
+            raise EpisodeError(f'--lookahead must not be negative, got {args.lookahead}')
         check_backend_options(backend_options(args))
         config, folder = prepare(args)
         print(design(config, folder, args))

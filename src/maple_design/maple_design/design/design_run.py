@@ -8,7 +8,7 @@ written in every format and assessed on fresh seeds, the first few recorded to M
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
@@ -92,13 +92,18 @@ class DesignRun:
     """Runs the design of `config` with its journal; see the module docstring."""
 
     def __init__(self, config: RunConfig, journal: Journal, pool: Backend, batch_size: int,
-                 progress: Progress) -> None:
-        """Prepare the method and the journaled evaluation of episodes."""
+                 progress: Progress, lookahead: int = 0) -> None:
+        """Prepare the method and the journaled evaluation of episodes.
+
+        `lookahead`: a race's call that simulates fewer episodes is topped up to this many
+        with the runs the race foresees (`EpisodeSetup.lookahead`); the results are the same.
+        """
         self.config, self.journal, self.progress = config, journal, progress
         self.method = method_for_run(config)
         self.status = 'starting'
         self.evaluator = JournaledEvaluator(
-            journal, EpisodeSetup(config.mission, config.profile, batch_size, config.substeps),
+            journal, EpisodeSetup(config.mission, config.profile, batch_size, config.substeps,
+                                  lookahead),
             pool, on_evaluated=self._on_evaluated)
         self.assessor = JournaledEvaluator(
             journal, EpisodeSetup(config.mission, config.profile, batch_size), pool,
@@ -120,9 +125,11 @@ class DesignRun:
                              used, tuple(self.log), tuple(self.curve))
 
     def _race(self) -> tuple[ControlSoftware, int]:
+        foresee = self._foresee if self.evaluator.setup.lookahead else None
         result = iterated_race(self.method.space, Settings(max_experiments=self.config.budget),
                                self._evaluate_candidates, self.config.seed,
-                               num_instances=TRAINING_INSTANCES, on_iteration=self._on_iteration)
+                               num_instances=TRAINING_INSTANCES, on_iteration=self._on_iteration,
+                               foresee=foresee)
         return self.method.software_from_configuration(result.best.configuration), result.used
 
     def _software_of(self, candidate: Candidate) -> str:
@@ -131,10 +138,15 @@ class DesignRun:
             self._software[candidate.id] = format_software(software)
         return self._software[candidate.id]
 
+    def _evaluee(self, candidate: Candidate) -> Evaluee:
+        return Evaluee(candidate.id, candidate.iteration, self._software_of(candidate))
+
     def _evaluate_candidates(self, candidates: Sequence[Candidate],
                              tasks: Sequence[Task]) -> np.ndarray:
-        evaluees = [Evaluee(c.id, c.iteration, self._software_of(c)) for c in candidates]
-        return -self.evaluator.scores(evaluees, tasks)
+        return -self.evaluator.scores([self._evaluee(c) for c in candidates], tasks)
+
+    def _foresee(self, runs: Iterator[tuple[Candidate, Task]]) -> None:
+        self.evaluator.expect((self._evaluee(candidate), task) for candidate, task in runs)
 
     def _on_evaluated(self, count: int) -> None:
         self._answered += count

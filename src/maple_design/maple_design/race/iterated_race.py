@@ -19,7 +19,7 @@ from maple_design.race import budget as formulas
 from maple_design.race.candidates import Candidate, Task
 from maple_design.race.instances import generate_tasks, shuffled
 from maple_design.race.parameter_space import Configuration, ParameterSpace
-from maple_design.race.race import Evaluate, Evaluation, RaceResult, RaceStop, run_race
+from maple_design.race.race import Evaluate, Evaluation, Foresee, RaceResult, RaceStop, run_race
 from maple_design.race.sampling import sample_from_model, sample_uniform, similar_candidates
 from maple_design.race.sampling_model import (
     initialise_model,
@@ -233,7 +233,8 @@ def _record(plan: _Plan, run: _Run, race: RaceResult, race_tasks: Sequence[Task]
     run.iteration += 1
 
 
-def _iterate(plan: _Plan, run: _Run, evaluate: Evaluate) -> RunStop | None:
+def _iterate(plan: _Plan, run: _Run, evaluate: Evaluate, foresee: Foresee | None
+             ) -> RunStop | None:
     """One iteration; returns the stop reason instead when a stop rule fires."""
     stop, iteration_budget, count = _stop_rule(plan, run)
     if stop is not None:
@@ -244,7 +245,7 @@ def _iterate(plan: _Plan, run: _Run, evaluate: Evaluate) -> RunStop | None:
     run.candidates.update((c.id, c) for c in new)
     race_tasks = _race_tasks(plan, run)
     race = run_race(run.elites + new, race_tasks, run.results, iteration_budget,
-                    plan.min_survivors, plan.settings, evaluate, run.iteration)
+                    plan.min_survivors, plan.settings, evaluate, run.iteration, foresee)
     _record(plan, run, race, race_tasks, (iteration_budget, count, num_new, restarted))
     return None
 
@@ -253,7 +254,7 @@ def iterated_race(space: ParameterSpace, settings: Settings, evaluate: Evaluate,
                   num_instances: int | None = None,
                   tasks: Sequence[Task] | None = None,
                   on_iteration: Callable[[IterationRecord, Candidate], None] | None = None,
-                  ) -> IteratedRaceResult:
+                  foresee: Foresee | None = None) -> IteratedRaceResult:
     """Run Iterated F-race as irace 3.5 does.
 
     Args:
@@ -266,6 +267,7 @@ def iterated_race(space: ParameterSpace, settings: Settings, evaluate: Evaluate,
             `generateInstances`, ceil(B / N_min) tasks); or give `tasks`.
         tasks: the task list to use instead.
         on_iteration: told each iteration's record and its best candidate (progress, logs).
+        foresee: passed to every race (`run_race`): lets the evaluator batch runs ahead.
 
     Returns:
         The best configuration, the final elites and the log of every run.
@@ -277,7 +279,7 @@ def iterated_race(space: ParameterSpace, settings: Settings, evaluate: Evaluate,
     run = _Run(num_iterations, settings.max_experiments)
     stop = None
     while stop is None:
-        stop = _iterate(plan, run, evaluate)
+        stop = _iterate(plan, run, evaluate, foresee)
         if stop is None and on_iteration is not None:
             on_iteration(run.records[-1], run.elites[0])
     if not run.elites:

@@ -8,11 +8,16 @@ elites stay alive while they still have stored results ahead in the task list. B
 once the list has passed every task some candidate already had a result on, and at multiples of
 eachTest, the race stops at N_min survivors, when the budget cannot reach the next test, or after
 elitistLimit consecutive tests without elimination.
+
+A race may also `foresee`: before each call of `evaluate`, it names the runs it would ask next
+if nobody were eliminated, so that an evaluator can run some of them in the same batch and
+answer later calls from them. The race itself never sees a result before it asks for it, so
+what it does is the same with or without foresight.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 import enum
 import math
@@ -27,6 +32,8 @@ from maple_design.race.statistics import elimination_test, friedman_ranks
 
 Evaluate = Callable[[Sequence[Candidate], Sequence[Task]], NDArray[np.float64]]
 Results = Mapping[tuple[int, int], float]
+Foresee = Callable[[Iterator[tuple[Candidate, Task]]], None]
+"""Told, before a call of `evaluate`, the runs that may come next (see `upcoming_runs`)."""
 
 
 class RaceError(RuntimeError):
@@ -124,6 +131,22 @@ def _stop_before(state: _State, position: int, task: Task, budget: int, min_surv
     return None
 
 
+def upcoming_runs(state: _State, tasks: Sequence[Task], position: int, budget: int
+                  ) -> Iterator[tuple[Candidate, Task]]:
+    """Yield the runs after the task at `position` that the race asks for if nobody is eliminated.
+
+    In the race's order: task by task, the alive candidates without a result on it; never
+    more than the budget left once the task at `position` has run. Read during the call.
+    """
+    left = budget - state.used - len(state.pending(tasks[position - 1]))
+    for task in tasks[position:]:
+        for i in state.pending(task):
+            if left <= 0:
+                return
+            left -= 1
+            yield state.candidates[i], task
+
+
 def _run_task(state: _State, task: Task, evaluate: Evaluate, iteration: int) -> None:
     pending = state.pending(task)
     for i in range(len(state.candidates)):
@@ -186,7 +209,7 @@ def overall_ranking(state: _State, tasks: Sequence[Task]) -> tuple[Candidate, ..
 
 def run_race(candidates: Sequence[Candidate], tasks: Sequence[Task], results: Results,
              budget: int, min_survivors: int, settings: Settings, evaluate: Evaluate,
-             iteration: int) -> RaceResult:
+             iteration: int, foresee: Foresee | None = None) -> RaceResult:
     """Race `candidates` over `tasks` (irace 3.5 elitist race).
 
     Args:
@@ -199,6 +222,7 @@ def run_race(candidates: Sequence[Candidate], tasks: Sequence[Task], results: Re
         evaluate: `evaluate(candidates, tasks)` -> (len(candidates), len(tasks)) costs; called
             with one task at a time and every candidate that needs it (common random numbers).
         iteration: j, recorded with every evaluation.
+        foresee: if given, called before each call of `evaluate` with `upcoming_runs`.
 
     Returns:
         The race result.
@@ -213,6 +237,8 @@ def run_race(candidates: Sequence[Candidate], tasks: Sequence[Task], results: Re
         if reason is not None:
             stop, visited = reason, position - 1
             break
+        if foresee is not None and state.pending(task):
+            foresee(upcoming_runs(state, tasks, position, budget))
         _run_task(state, task, evaluate, iteration)
         if _test_due(state, position, settings):
             _test(state, tasks, position, settings)
