@@ -75,3 +75,13 @@ def test_a_call_as_big_as_the_lookahead_is_not_topped_up(tmp_path):
     assert pool.calls == [[(A.software, 100), (B.software, 100)]]
     run.scores([A], TASKS[1:2])
     assert len(pool.calls) == 2, 'an expectation lasts for the next call only'
+
+
+def test_journaled_runs_are_never_run_ahead_again(tmp_path):
+    first, _ = evaluator(tmp_path, 'resumed', lookahead=4)
+    first.scores([A, B], TASKS[1:2])
+    first.journal.close()
+    run, pool = evaluator(tmp_path, 'resumed', lookahead=4)  # a resumed run's journal
+    run.expect([(A, TASKS[1]), (B, TASKS[1]), (A, TASKS[2])])
+    run.scores([C], TASKS[1:2])
+    assert pool.calls == [[(C.software, 101), (A.software, 102)]]

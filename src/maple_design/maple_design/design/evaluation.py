@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+import itertools
 import time
 
 import numpy as np
@@ -81,13 +82,13 @@ class JournaledEvaluator:
         """Note the runs (evaluee, task) likely to be asked for next, most likely first.
 
         Only the next call of `scores` may use them, and only to top up a batch it runs.
+        Runs kept aside already are skipped, so at most `lookahead` more than those are read.
         """
         self._expected = []
         for evaluee, task in runs:
             if len(self._expected) >= self.setup.lookahead:
                 break
-            key = _key(evaluee, task)
-            if key not in self._ahead and self.journal.lookup(*key) is None:
+            if _key(evaluee, task) not in self._ahead:
                 self._expected.append((evaluee, task))
 
     def scores(self, evaluees: Sequence[Evaluee], tasks: Sequence[object]) -> NDArray[np.float64]:
@@ -129,8 +130,10 @@ class JournaledEvaluator:
         self.foreseen_used += len(entries)
         if to_run:
             asked = {_key(evaluee, task) for evaluee, task in runs}
-            extra = [run for run in expected if _key(*run) not in asked]
-            extra = extra[:max(0, self.setup.lookahead - len(to_run))]
+            room = max(0, self.setup.lookahead - len(to_run))
+            extra = list(itertools.islice(
+                (run for run in expected if _key(*run) not in asked
+                 and self.journal.lookup(*_key(*run)) is None), room))
             simulated = self._simulate(to_run + extra)
             entries.update(zip([_key(*run) for run in to_run], simulated[:len(to_run)],
                                strict=True))
