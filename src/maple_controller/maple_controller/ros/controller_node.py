@@ -23,7 +23,7 @@ from maple_controller.modules.catalogue import CatalogueError
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.endpoints import quiet_publisher_events, quiet_subscription_events
 from maple_controller.ros.matching import once_heard
-from maple_controller.ros.shutdown import stopped_by_signals
+from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_controller.software import ControlSoftware
 from maple_controller.software.parameters import SoftwareError
 from maple_controller.software.source import load_software
@@ -163,12 +163,12 @@ def main(args: list[str] | None = None) -> int:
         nodes = host_nodes(host)
     except (SoftwareError, CatalogueError, ValueError) as error:
         print(f'controller: {error}', file=sys.stderr)
-        rclpy.try_shutdown()
+        shut_down()
         return 2
     try:
         spin_nodes(nodes)
     finally:
-        rclpy.try_shutdown()
+        shut_down()
     return 0
 
 

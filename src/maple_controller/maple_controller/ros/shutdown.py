@@ -40,3 +40,18 @@ def stopped_by_signals() -> Iterator[None]:
     except RuntimeError:
         if not interrupted():
             raise
+
+
+def shut_down(context: Context | None = None) -> None:
+    """Shut `context` (default: the global one) down unless it is already, as `try_shutdown`.
+
+    rclpy's own SIGINT/SIGTERM handler shuts the contexts down from another thread, without
+    the lock `try_shutdown` takes: between its check and its shutdown the handler may get
+    there first, and `try_shutdown` then raises "rcl_shutdown already called". A context
+    that is down after such an error was shut down by the signal, which is what was asked.
+    """
+    try:
+        rclpy.try_shutdown(context=context)
+    except RuntimeError:
+        if rclpy.ok(context=context):
+            raise

@@ -22,7 +22,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import serialize_message
 
 from maple_controller.ros import conversions, topics
-from maple_controller.ros.shutdown import stopped_by_signals
+from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_design.recording.info import recording_info
 from maple_design.recording.mcap_reading import (
     read_recording,
@@ -142,7 +142,7 @@ def play(recording: Recording, args: argparse.Namespace, ros_args: list[str]) ->
         print(f'replay: {error}', file=sys.stderr)
         return 2
     finally:
-        rclpy.try_shutdown()
+        shut_down()
 
 
 def main(argv: list[str] | None = None) -> int:

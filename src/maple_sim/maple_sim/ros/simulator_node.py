@@ -23,7 +23,7 @@ from rclpy.node import Node
 from maple_controller.reference_model import CONTROL_PERIOD_S
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.endpoints import quiet_publisher_events, quiet_subscription_events
-from maple_controller.ros.shutdown import stopped_by_signals
+from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_sim.arena.markers import arena_markers
 from maple_sim.arena.mission import load_mission, MissionError
 from maple_sim.ros.lockstep import RECORDER_PROGRESS
@@ -278,7 +278,7 @@ def main(args: list[str] | None = None) -> int:
         node = SimulatorNode()
     except (MissionError, ValueError) as error:
         print(f'simulator: {error}', file=sys.stderr)
-        rclpy.try_shutdown()
+        shut_down()
         return 2
     executor = SingleThreadedExecutor()
     executor.add_node(node)
@@ -290,7 +290,7 @@ def main(args: list[str] | None = None) -> int:
                 executor.spin()  # keep the latched markers available until shut down
     finally:
         node.destroy_node()
-        rclpy.try_shutdown()
+        shut_down()
     return code
 
 

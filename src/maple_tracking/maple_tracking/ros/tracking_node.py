@@ -11,7 +11,7 @@ from rclpy.node import Node
 
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.matching import once_heard
-from maple_controller.ros.shutdown import stopped_by_signals
+from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_sim.arena.mission import load_mission, MissionError
 from maple_tracking.objectives import objective_for, ObjectiveError
 from maple_tracking.score_keeper import ScoreKeeper, TrackingError
@@ -88,14 +88,14 @@ def main(args: list[str] | None = None) -> int:
         node = TrackingNode()
     except (MissionError, ObjectiveError, ValueError) as error:
         print(f'tracker: {error}', file=sys.stderr)
-        rclpy.try_shutdown()
+        shut_down()
         return 2
     try:
         with stopped_by_signals():
             serve(node)
     finally:
         node.destroy_node()
-        rclpy.try_shutdown()
+        shut_down()
     return 0
 
 
