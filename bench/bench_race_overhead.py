@@ -27,7 +27,7 @@ import tempfile
 import time
 
 from maple_design.backends.local import LocalBackend
-from maple_design.design.design_run import DesignOutcome, DesignRun
+from maple_design.design.design_run import default_lookahead, DesignOutcome, DesignRun
 from maple_design.design.journal import Journal, JournalEntry
 from maple_design.design.run_folder import RunConfig
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
@@ -42,7 +42,7 @@ def timed_design(config: RunConfig, pool: LocalBackend, folder: Path,
     """
     journal = Journal(folder / 'journal.sqlite', config.identity())
     if lookahead is None:
-        lookahead = pool.jobs * DEFAULT_BATCH_SIZE
+        lookahead = default_lookahead(pool.jobs, DEFAULT_BATCH_SIZE)
     run = DesignRun(config, journal, pool, DEFAULT_BATCH_SIZE, lambda count, status: None,
                     lookahead)
     start = time.monotonic()
@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--lookahead', help='comma-separated values, one design run each '
                         "(default: race's, jobs x batch size, then 0)")
     args = parser.parse_args(argv)
-    lookaheads = ([args.jobs * DEFAULT_BATCH_SIZE, 0] if args.lookahead is None
+    lookaheads = ([default_lookahead(args.jobs, DEFAULT_BATCH_SIZE), 0] if args.lookahead is None
                   else [int(value) for value in args.lookahead.split(',')])
     config = RunConfig(args.method, args.mission, args.budget, args.seed, post_eval=0,
                        record_count=0)

@@ -37,6 +37,7 @@ from maple_design.backends.selection import (
 from maple_design.cli.progress import ProgressBar
 from maple_design.design.design_run import (
     check_design_budget,
+    default_lookahead,
     DesignOutcome,
     DesignRun,
     method_for_run,
@@ -119,7 +120,9 @@ def backend_options(args: argparse.Namespace) -> BackendOptions:
 
 def lookahead_of(args: argparse.Namespace) -> int:
     """The episodes a race step is topped up to: --lookahead, or one batch per worker."""
-    return args.jobs * args.batch_size if args.lookahead is None else args.lookahead
+    if args.lookahead is None:
+        return default_lookahead(args.jobs, args.batch_size)
+    return args.lookahead
 
 
 def prepare(args: argparse.Namespace) -> tuple[RunConfig, Path]:

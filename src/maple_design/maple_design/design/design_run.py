@@ -88,6 +88,11 @@ def method_for_run(config: RunConfig) -> DesignMethod:
     return dataclasses.replace(method, grammar=text)
 
 
+def default_lookahead(jobs: int, batch_size: int) -> int:
+    """The episodes a small race step is topped up to by default: one batch per worker."""
+    return jobs * batch_size
+
+
 class DesignRun:
     """Runs the design of `config` with its journal; see the module docstring."""
 

@@ -131,15 +131,14 @@ def _stop_before(state: _State, position: int, task: Task, budget: int, min_surv
     return None
 
 
-def upcoming_runs(state: _State, tasks: Sequence[Task], position: int, budget: int
+def upcoming_runs(state: _State, ahead: Sequence[Task], left: int
                   ) -> Iterator[tuple[Candidate, Task]]:
-    """Yield the runs after the task at `position` that the race asks for if nobody is eliminated.
+    """Yield the runs on the tasks `ahead` that the race asks for if nobody is eliminated.
 
     In the race's order: task by task, the alive candidates without a result on it; never
-    more than the budget left once the task at `position` has run. Read during the call.
+    more than `left`, the budget left once the current task has run. Read during the call.
     """
-    left = budget - state.used - len(state.pending(tasks[position - 1]))
-    for task in tasks[position:]:
+    for task in ahead:
         for i in state.pending(task):
             if left <= 0:
                 return
@@ -147,8 +146,8 @@ def upcoming_runs(state: _State, tasks: Sequence[Task], position: int, budget: i
             yield state.candidates[i], task
 
 
-def _run_task(state: _State, task: Task, evaluate: Evaluate, iteration: int) -> None:
-    pending = state.pending(task)
+def _run_task(state: _State, task: Task, pending: list[int], evaluate: Evaluate,
+              iteration: int) -> None:
     for i in range(len(state.candidates)):
         if (state.candidates[i].id, task.index) in state.results and state.protection[i] > 0:
             state.protection[i] -= 1
@@ -237,9 +236,10 @@ def run_race(candidates: Sequence[Candidate], tasks: Sequence[Task], results: Re
         if reason is not None:
             stop, visited = reason, position - 1
             break
-        if foresee is not None and state.pending(task):
-            foresee(upcoming_runs(state, tasks, position, budget))
-        _run_task(state, task, evaluate, iteration)
+        pending = state.pending(task)
+        if foresee is not None and pending:
+            foresee(upcoming_runs(state, tasks[position:], budget - state.used - len(pending)))
+        _run_task(state, task, pending, evaluate, iteration)
         if _test_due(state, position, settings):
             _test(state, tasks, position, settings)
     return RaceResult(overall_ranking(state, tasks[:visited]), MappingProxyType(state.results),
