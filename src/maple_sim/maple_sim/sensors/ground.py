@@ -14,7 +14,6 @@ from maple_controller.reference_model import GROUND_SENSOR_OFFSETS_M
 from maple_controller.world_view import RobotPoses
 from maple_sim.arena.floor import floor_grayscale_at
 from maple_sim.arena.mission import Mission
-from maple_sim.sensors.frame import SwarmFrame
 
 FloatArray = NDArray[np.float64]
 
@@ -54,7 +53,11 @@ def ground_values(poses: RobotPoses, mission: Mission) -> FloatArray:
     return floor_grayscale_at(ground_points_m(poses), mission)
 
 
-def ground_readings(frame: SwarmFrame, mission: Mission) -> FloatArray:
-    """Return `ground_values` from a step's shared geometry, (B, N, 3) float64 in [0, 1]."""
-    points = _ground_points(frame.position_m, frame.cos_yaw, frame.sin_yaw)
-    return floor_grayscale_at(points, mission)
+def ground_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
+                    mission: Mission) -> FloatArray:
+    """Return `ground_values` of robots at (B, N, 2) metres with (B, N) cos and sin of yaw.
+
+    Returns:
+        (B, N, 3) float64 in [0, 1].
+    """
+    return floor_grayscale_at(_ground_points(position_m, cos_yaw, sin_yaw), mission)

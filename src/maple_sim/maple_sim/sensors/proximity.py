@@ -16,14 +16,10 @@ from numpy.typing import NDArray
 
 from maple_controller.reference_model import NUM_PROXIMITY, SENSOR_RING_RADIUS_M
 from maple_controller.world_view import RobotPoses
-from maple_sim.arena.geometry import (
-    Arena,
-    NO_HIT,
-    ray_circle_distances,
-    ray_segment_distances,
-)
+from maple_sim.arena.geometry import Arena
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
-from maple_sim.sensors.frame import swarm_frame, SwarmFrame, WallGeometry
+from maple_sim.sensors import kernels
+from maple_sim.sensors.walls import WallGeometry
 
 FloatArray = NDArray[np.float64]
 
@@ -38,11 +34,15 @@ PROXIMITY_RESPONSE = (298.701, -36.8961, 1.08212)
 """Coefficients (d^2, d, 1) of the reading as a function of the hit distance d in metres."""
 
 _REACH_M = SENSOR_RING_RADIUS_M + PROXIMITY_RANGE_M + 1e-9  # farthest ray point from the centre
+_PEER_REACH_SQUARED_M2 = (_REACH_M + EPUCK_RADIUS_M) ** 2  # a peer centre farther is never met
 
 
 def ray_angles_rad() -> FloatArray:
     """Return (8,) float64, the robot-frame directions of the simulated rays, radians."""
     return PROXIMITY_RAY_OFFSET_RAD + PROXIMITY_RAY_SPACING_RAD * np.arange(NUM_PROXIMITY)
+
+
+_RAY_ANGLES_RAD = ray_angles_rad()
 
 
 def proximity_response(distance_m: FloatArray) -> FloatArray:
@@ -70,22 +70,15 @@ def ring_rays(poses: RobotPoses) -> tuple[FloatArray, FloatArray]:
     Returns:
         (B, N, 8, 2) float64 origins on the ring, metres, and (B, N, 8, 2) unit directions.
     """
-    return _ring_rays(poses.position_m, poses.yaw_rad)
-
-
-def _ring_rays(position_m: FloatArray, yaw_rad: FloatArray) -> tuple[FloatArray, FloatArray]:
-    angles = yaw_rad[..., None] + ray_angles_rad()
+    angles = poses.yaw_rad[..., None] + _RAY_ANGLES_RAD
     directions = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-    return position_m[..., None, :] + SENSOR_RING_RADIUS_M * directions, directions
+    return poses.position_m[..., None, :] + SENSOR_RING_RADIUS_M * directions, directions
 
 
 def ray_hit_distances(poses: RobotPoses, arena: Arena) -> FloatArray:
     """Return the distance along each proximity ray to the first wall face or peer it meets.
 
-    Only the robot-wall pairs and the robot pairs within reach are cast (a ray reaches
-    0.086 m from its robot's centre); the others cannot hit, so the result is the same as
-    casting every ray against everything, element for element. A robot's own body never
-    blocks its rays (they start outside it).
+    A robot's own body never blocks its rays (they start outside it).
 
     Args:
         poses: position_m (B, N, 2) and yaw_rad (B, N).
@@ -95,52 +88,21 @@ def ray_hit_distances(poses: RobotPoses, arena: Arena) -> FloatArray:
         (B, N, 8) float64 metres from the ring, `geometry.NO_HIT` (inf) where nothing is met
         within the ray's 0.05 m.
     """
-    frame = swarm_frame(poses)
-    walls = WallGeometry.of(arena)
-    return hit_distances(frame, walls, walls.clearances_m(frame.position_m))
+    return hit_distances(poses.position_m, poses.yaw_rad, WallGeometry.of(arena))
 
 
-def hit_distances(frame: SwarmFrame, walls: WallGeometry, clearances_m: FloatArray
+def hit_distances(position_m: FloatArray, yaw_rad: FloatArray, walls: WallGeometry
                   ) -> FloatArray:
-    """Return `ray_hit_distances` from a step's shared geometry.
+    """Return `ray_hit_distances` of robots at (B, N, 2) metres whose rings face (B, N) rad.
 
-    Args:
-        frame: the poses and pairs of B episodes.
-        walls: the arena's walls.
-        clearances_m: (B, N, M) float64 `walls.clearances_m` of the centres.
-
-    Returns:
-        (B, N, 8) float64 metres from the ring, `geometry.NO_HIT` beyond the range.
+    Only the walls and peers within a ray's reach (0.086 m from the robot's centre) are
+    cast; the others cannot be met within the ray's length.
     """
-    origins, directions = _ring_rays(frame.flat_positions(), frame.yaw_rad.reshape(-1))
-    hits = np.full(origins.shape[:-1], NO_HIT)  # (B * N, 8)
-    robot, wall = np.nonzero(clearances_m.reshape(hits.shape[0], -1) <= _REACH_M)
-    if robot.size:
-        _lower_to(hits, robot, ray_segment_distances(
-            origins[robot], directions[robot], walls.segments_m[wall][:, None]))
-    robot, peer = _near_pairs(frame)
-    if robot.size:
-        _lower_to(hits, robot, ray_circle_distances(
-            origins[robot], directions[robot], frame.flat_positions()[peer][:, None, :],
-            EPUCK_RADIUS_M))  # (P, 8)
-    return np.where(hits <= PROXIMITY_RANGE_M, hits, NO_HIT).reshape(*frame.yaw_rad.shape, -1)
-
-
-def _lower_to(hits: FloatArray, robot: NDArray[np.intp], distances_m: FloatArray) -> None:
-    """Lower hits[robot[p]] to distances_m[p] where smaller; `robot` is sorted ascending.
-
-    The same minimum as `np.minimum.at`, taken per run of equal robots with `reduceat`.
-    """
-    starts = np.flatnonzero(np.concatenate([[True], robot[1:] != robot[:-1]]))
-    first = robot[starts]
-    hits[first] = np.minimum(hits[first], np.minimum.reduceat(distances_m, starts, axis=0))
-
-
-def _near_pairs(frame: SwarmFrame) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """Return flat (robot, peer) indices, robot ascending, of the pairs within ray reach."""
-    pairs = frame.pairs
-    near = pairs.distance_m <= _REACH_M + EPUCK_RADIUS_M
-    return pairs.robot_flat[near], pairs.peer_flat[near]
+    hits = np.empty((*yaw_rad.shape, NUM_PROXIMITY))
+    kernels.proximity_hits(position_m, yaw_rad, _RAY_ANGLES_RAD, walls.faces, walls.apothem_m,
+                           SENSOR_RING_RADIUS_M, _REACH_M, _PEER_REACH_SQUARED_M2,
+                           EPUCK_RADIUS_M * EPUCK_RADIUS_M, PROXIMITY_RANGE_M, hits)
+    return hits
 
 
 def proximity_values(poses: RobotPoses, arena: Arena) -> FloatArray:

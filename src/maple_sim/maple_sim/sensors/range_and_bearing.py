@@ -18,9 +18,8 @@ from numpy.typing import NDArray
 from maple_controller.randomness import Stream, stream_keys, uniform_from_keys
 from maple_controller.reference_model import RAB_MAX_RANGE_M, RAB_RANGE_OFFSET_CM
 from maple_controller.world_view import RobotPoses
-from maple_sim.arena.geometry import ray_circle_distances
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
-from maple_sim.sensors.frame import swarm_frame, SwarmFrame
+from maple_sim.sensors import kernels
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -30,7 +29,8 @@ RAB_LOSS_PROBABILITY = 0.85
 
 CENTIMETRES_PER_METRE = 100.0
 
-_MARGIN_M = 1e-9  # keeps the pre-selection of possible blockers generous under rounding
+_RADIUS_SQUARED_M2 = EPUCK_RADIUS_M * EPUCK_RADIUS_M
+_CUTOFF_SQUARED_M2 = (RAB_MAX_RANGE_M * (1.0 + 1e-9)) ** 2  # generous pre-selection of pairs
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,44 +86,11 @@ def in_sight(position_m: FloatArray, pairs: BoolArray) -> BoolArray:
     """
     episode, first, second = np.nonzero(np.triu(pairs, k=1))
     sight = np.ones(pairs.shape, dtype=np.bool_)
-    clear = _clear_segments(position_m, episode, first, second)
+    clear = kernels.clear_lines(np.ascontiguousarray(position_m, dtype=np.float64), episode,
+                                first, second, _RADIUS_SQUARED_M2)
     sight[episode, first, second] = clear
     sight[episode, second, first] = clear
     return sight
-
-
-def _clear_segments(position_m: FloatArray, episode: NDArray[np.intp],
-                    first: NDArray[np.intp], second: NDArray[np.intp]) -> BoolArray:
-    """Return (P,) whether no third robot's body lies between robots first and second."""
-    if episode.size == 0:
-        return np.ones(0, dtype=np.bool_)
-    start = position_m[episode, first]  # (P, 2)
-    offset = position_m[episode, second] - start
-    distance = np.hypot(offset[:, 0], offset[:, 1])
-    direction = offset / np.where(distance > 0.0, distance, 1.0)[:, None]
-    pair, blocker = np.nonzero(_near_the_segment(position_m[episode] - start[:, None, :],
-                                                 direction, distance, first, second))
-    entry = ray_circle_distances(start[pair], direction[pair],
-                                 position_m[episode[pair], blocker], EPUCK_RADIUS_M)
-    clear = np.ones(episode.shape, dtype=np.bool_)
-    clear[pair[entry <= distance[pair]]] = False
-    return clear
-
-
-def _near_the_segment(relative_m: FloatArray, direction: FloatArray, distance_m: FloatArray,
-                      first: NDArray[np.intp], second: NDArray[np.intp]) -> BoolArray:
-    """Return (P, N) whether robot k may touch pair p's segment (a cheap, generous test).
-
-    `relative_m` (P, N, 2) holds every centre relative to the segment's start, `direction`
-    (P, 2) and `distance_m` (P,) the segment; the pair's own robots are left out.
-    """
-    dx, dy = relative_m[..., 0], relative_m[..., 1]
-    ux, uy = direction[:, None, 0], direction[:, None, 1]
-    along, across = dx * ux + dy * uy, dy * ux - dx * uy
-    reach = EPUCK_RADIUS_M + _MARGIN_M
-    near = (np.abs(across) <= reach) & (along >= -reach) & (along <= distance_m[:, None] + reach)
-    robots = np.arange(relative_m.shape[1])
-    return near & (robots != first[:, None]) & (robots != second[:, None])
 
 
 def rab_messages(poses: RobotPoses, seeds: NDArray[np.uint64], step: int
@@ -147,54 +114,35 @@ def rab_messages(poses: RobotPoses, seeds: NDArray[np.uint64], step: int
     receivers = np.arange(poses.yaw_rad.shape[1], dtype=np.int64)
     keys = stream_keys(np.asarray(seeds, dtype=np.uint64)[:, None], Stream.RAB_LOSS,
                        receivers[None, :])
-    return rab_readings(swarm_frame(poses), keys, step)
+    return rab_readings(poses.position_m, np.cos(poses.yaw_rad), np.sin(poses.yaw_rad), keys,
+                        step)
 
 
-def rab_readings(frame: SwarmFrame, rab_keys: NDArray[np.uint64], step: int
+def rab_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
+                 rab_keys: NDArray[np.uint64], step: int
                  ) -> tuple[BoolArray, FloatArray, FloatArray]:
-    """Return `rab_messages` from a step's shared geometry.
+    """Return `rab_messages` of robots at (B, N, 2) metres with (B, N) cos and sin of yaw.
 
     Args:
-        frame: the poses and pairs of B episodes.
+        position_m: (B, N, 2) float64 centres, metres.
+        cos_yaw: (B, N) float64 cosine of the headings.
+        sin_yaw: (B, N) float64 sine of the headings.
         rab_keys: (B, N) uint64 `stream_keys(seed, RAB_LOSS, receiver)`.
         step: the control step.
 
     Returns:
         received, range_cm and bearing_rad, each (B, N, S), as `rab_messages`.
     """
-    pairs = frame.pairs
-    in_range = np.flatnonzero(pairs.distance_m < RAB_MAX_RANGE_M)  # indices into the pairs
-    survives = uniform_from_keys(rab_keys.reshape(-1)[pairs.robot_flat[in_range]], step,
-                                 pairs.peer[in_range]) >= RAB_LOSS_PROBABILITY
-    candidate = in_range[survives]
-    message = candidate[_in_sight_both_ways(frame, candidate)]
-    shape = (*frame.yaw_rad.shape, frame.num_robots)
-    received = np.zeros(shape, dtype=np.bool_)
-    range_cm, bearing_rad = np.zeros(shape), np.zeros(shape)
-    flat = pairs.flat[message]
-    received.reshape(-1)[flat] = True
-    range_cm.reshape(-1)[flat] = (CENTIMETRES_PER_METRE * pairs.distance_m[message]
-                                  - RAB_RANGE_OFFSET_CM)
-    cos = frame.cos_yaw.reshape(-1)[pairs.robot_flat[message]]
-    sin = frame.sin_yaw.reshape(-1)[pairs.robot_flat[message]]
-    x, y = pairs.offset_x_m[message], pairs.offset_y_m[message]
-    bearing_rad.reshape(-1)[flat] = np.arctan2(cos * y - sin * x, cos * x + sin * y)
+    episode, receiver, sender = kernels.pairs_in_range(position_m, _CUTOFF_SQUARED_M2,
+                                                       RAB_MAX_RANGE_M)
+    num_robots = cos_yaw.shape[1]
+    survives = uniform_from_keys(rab_keys.reshape(-1)[episode * num_robots + receiver], step,
+                                 sender) >= RAB_LOSS_PROBABILITY
+    shape = (*cos_yaw.shape, num_robots)
+    received, range_cm, bearing_rad = np.zeros(shape, dtype=np.bool_), np.zeros(shape), \
+        np.zeros(shape)
+    flat, bearing_y, bearing_x = kernels.messages_in_sight(
+        position_m, cos_yaw, sin_yaw, episode[survives], receiver[survives], sender[survives],
+        _RADIUS_SQUARED_M2, CENTIMETRES_PER_METRE, RAB_RANGE_OFFSET_CM, received, range_cm)
+    bearing_rad.reshape(-1)[flat] = np.arctan2(bearing_y, bearing_x)
     return received, range_cm, bearing_rad
-
-
-def _in_sight_both_ways(frame: SwarmFrame, selected: NDArray[np.intp]) -> BoolArray:
-    """Return (S,) whether each selected near pair is in sight, testing each unordered pair once.
-
-    `selected` indexes `frame.pairs`.
-    """
-    num_robots, pairs = frame.num_robots, frame.pairs
-    robot, peer = pairs.robot[selected], pairs.peer[selected]
-    first, second = np.minimum(robot, peer), np.maximum(robot, peer)
-    unordered = (pairs.episode[selected] * num_robots + first) * num_robots + second
-    tested = np.zeros(frame.yaw_rad.size * num_robots, dtype=np.bool_)
-    tested[unordered] = True
-    flat = np.flatnonzero(tested)  # C order, as in_sight's upper triangle
-    episode, rest = np.divmod(flat, num_robots * num_robots)
-    clear = tested  # reused: only the tested entries are read back
-    clear[flat] = _clear_segments(frame.position_m, episode, *np.divmod(rest, num_robots))
-    return clear[unordered]

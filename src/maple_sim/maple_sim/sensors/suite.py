@@ -3,7 +3,7 @@
 The one code path both users take: the batch simulation and the simulator node, so a robot
 senses the same numbers on both. `BatchSensing` holds what does not change during an
 episode (each mission's walls and lights, each robot's noise keys) and senses a whole batch
-per step with one shared geometry (`frame.SwarmFrame`) and one draw of all the noise.
+per step: each sensor's geometry in one compiled call (`kernels`), all the noise in one draw.
 """
 
 from __future__ import annotations
@@ -25,12 +25,12 @@ from maple_controller.reference_model import (
 from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import Mission
 from maple_sim.robot_model import noise_scales
-from maple_sim.sensors.frame import frame_of, PairTable, SwarmFrame, WallGeometry
 from maple_sim.sensors.ground import ground_readings
 from maple_sim.sensors.light import light_readings, LightGeometry, lights_of
 from maple_sim.sensors.noise import NoiseKeys, READING_BOUNDS, seed_array, StepNoise
 from maple_sim.sensors.proximity import hit_distances, proximity_response
 from maple_sim.sensors.range_and_bearing import rab_readings
+from maple_sim.sensors.walls import WallGeometry
 
 FloatArray = NDArray[np.float64]
 
@@ -68,30 +68,41 @@ class MissionSensing:
         walls: the arena's walls.
         lights: the lights, each with whether walls may hide it.
         episodes: (E,) sorted indices of the batch's episodes that play this mission.
-        table: the pair table of E episodes.
     """
 
     mission: Mission
     walls: WallGeometry
     lights: tuple[LightGeometry, ...]
     episodes: NDArray[np.intp]
-    table: PairTable
 
-    def values(self, frame: SwarmFrame) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def values(self, pose: _Pose) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Return noise-free proximity (E, N, 8), light (E, N, 8) and ground (E, N, 3)."""
-        clearances = self.walls.clearances_m(frame.position_m)
         model = self.mission.robot_model
+        light = light_readings(pose.position_m, pose.cos_yaw, pose.sin_yaw, self.lights,
+                               self.walls)
+        ground = ground_readings(pose.position_m, pose.cos_yaw, pose.sin_yaw, self.mission)
         if model.is_reference:
-            return (proximity_response(hit_distances(frame, self.walls, clearances)),
-                    light_readings(frame, self.lights, self.walls, clearances),
-                    ground_readings(frame, self.mission))
-        ring_yaw = frame.yaw_rad + model.proximity_angle_error_rad
-        ring = dataclasses.replace(frame, yaw_rad=ring_yaw, cos_yaw=np.cos(ring_yaw),
-                                   sin_yaw=np.sin(ring_yaw))
+            return (proximity_response(hit_distances(pose.position_m, pose.yaw_rad, self.walls)),
+                    light, ground)
+        ring_yaw = pose.yaw_rad + model.proximity_angle_error_rad
         return (model.proximity_gain * proximity_response(
-                    hit_distances(ring, self.walls, clearances)),
-                model.light_gain * light_readings(frame, self.lights, self.walls, clearances),
-                ground_readings(frame, self.mission))
+                    hit_distances(pose.position_m, ring_yaw, self.walls)),
+                model.light_gain * light, ground)
+
+
+@dataclass(frozen=True, eq=False)
+class _Pose:
+    """The robots of E episodes: (E, N, 2) centres and (E, N) headings with their cos, sin."""
+
+    position_m: FloatArray
+    yaw_rad: FloatArray
+    cos_yaw: FloatArray
+    sin_yaw: FloatArray
+
+    def take(self, episodes: NDArray[np.intp]) -> _Pose:
+        """Return the robots of some episodes, (E,) indices."""
+        return _Pose(np.ascontiguousarray(self.position_m[episodes]), self.yaw_rad[episodes],
+                     self.cos_yaw[episodes], self.sin_yaw[episodes])
 
 
 class BatchSensing:
@@ -107,10 +118,9 @@ class BatchSensing:
                  num_robots: int) -> None:
         self._groups = tuple(
             MissionSensing(mission, WallGeometry.of(mission.arena), lights_of(mission),
-                           episodes, PairTable.of(episodes.size, num_robots))
+                           episodes)
             for mission, episodes in mission_groups(tuple(missions)))
         self._keys = NoiseKeys.for_episodes(seeds, num_robots)
-        self._table = PairTable.of(len(missions), num_robots)
         self._noise_scales = noise_scales(tuple(mission.robot_model for mission in missions))
 
     @property
@@ -120,26 +130,27 @@ class BatchSensing:
 
     def sense(self, position_m: FloatArray, yaw_rad: FloatArray, step: int) -> SensorReadings:
         """Return the readings of step `step` of robots at (B, N, 2) metres and (B, N) rad."""
-        frame = frame_of(position_m, yaw_rad, self._table)
+        pose = _Pose(np.ascontiguousarray(position_m, dtype=np.float64), yaw_rad,
+                     np.cos(yaw_rad), np.sin(yaw_rad))
         noise = _scaled(self._keys.step_noise(step), self._noise_scales)
-        received, range_cm, bearing_rad = rab_readings(frame, noise.rab_keys, step)
-        proximity, light, ground = self._values(frame)
+        received, range_cm, bearing_rad = rab_readings(pose.position_m, pose.cos_yaw,
+                                                       pose.sin_yaw, noise.rab_keys, step)
+        proximity, light, ground = self._values(pose)
         return trusted_readings(
             proximity=_noisy(proximity, noise.proximity), light=_noisy(light, noise.light),
             ground=_noisy(ground, noise.ground), rab_received=received,
             rab_range_cm=range_cm, rab_bearing_rad=bearing_rad)
 
-    def _values(self, frame: SwarmFrame) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def _values(self, pose: _Pose) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Return the noise-free proximity, light and ground readings of the whole batch."""
         if len(self._groups) == 1:
-            return self._groups[0].values(frame)
-        shape = frame.yaw_rad.shape
+            return self._groups[0].values(pose)
+        shape = pose.yaw_rad.shape
         merged = tuple(np.zeros((*shape, count)) for count in (NUM_PROXIMITY, NUM_LIGHT,
                                                                NUM_GROUND))
         for group in self._groups:
-            part = frame_of(frame.position_m[group.episodes], frame.yaw_rad[group.episodes],
-                            group.table)
-            for whole, values in zip(merged, group.values(part), strict=True):
+            for whole, values in zip(merged, group.values(pose.take(group.episodes)),
+                                     strict=True):
                 whole[group.episodes] = values
         return merged
 

@@ -1,0 +1,368 @@
+"""Compiled loops for the sensors' geometry: ray casts, lines of sight and robot pairs.
+
+Sensing a step is a few hundred small array operations when written in numpy, and at the
+batch sizes a design race runs (a handful of episodes per call) their fixed cost, not the
+arithmetic, is what a step costs. These loops do the same work robot by robot in machine
+code (numba), one call per sensor and step.
+
+They compute what the vectorised sensors computed, bit for bit: the same expressions in
+the same order, in float64 with no fast-math, and every pre-selection they skip was only
+ever a shortcut that cannot change a result (a wall or a peer out of a ray's reach). Three
+functions stay in numpy, outside these loops, because numba's (the C library's) differ from
+numpy's SIMD ones in the last place for some arguments: exp, arctan2 and log. The keyed
+draws stay in `maple_controller.randomness`, their one implementation. The golden file of
+`tests/maple_sim/test_simulation_golden.py` holds every reading and pose bit of 300 steps.
+
+Every function takes plain float64 arrays and writes into arrays its caller allocated, so
+nothing here allocates per step but the message lists.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import math
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+NO_HIT = math.inf
+PARALLEL_TOLERANCE = 1e-15
+"""|cross(direction, edge)| at or below which a ray misses a wall (as `geometry`'s casts)."""
+
+_compiled = numba.njit(cache=True, nogil=True, error_model='numpy')
+"""A helper the kernels call, compiled for the argument types it is called with."""
+
+
+def _kernel(signature: numba.core.typing.Signature
+            ) -> Callable[[Callable[..., object]], Callable[..., object]]:
+    """Return the decorator compiling a kernel for `signature` once, at import (or from cache).
+
+    A fixed signature compiles each kernel exactly once, ahead of the first step, and makes an
+    argument of another type an error instead of a silent new compilation.
+    """
+    return numba.njit(signature, cache=True, nogil=True, error_model='numpy')
+
+
+def _read(dtype: numba.types.Type, ndim: int) -> numba.types.Array:
+    """An array the kernel only reads: any layout, writable or not."""
+    return numba.types.Array(dtype, ndim, 'A', readonly=True)
+
+
+def _written(dtype: numba.types.Type, ndim: int) -> numba.types.Array:
+    """An array the kernel writes."""
+    return numba.types.Array(dtype, ndim, 'A')
+
+
+_F8, _IP, _B1 = numba.float64, numba.intp, numba.boolean
+_F1, _F2, _F3 = _read(_F8, 1), _read(_F8, 2), _read(_F8, 3)
+_I1 = _read(_IP, 1)
+_INDICES = _written(_IP, 1)
+
+
+@_compiled
+def ray_circle_m(origin_x: float, origin_y: float, dx: float, dy: float, centre_x: float,
+                 centre_y: float, radius_squared: float) -> float:
+    """Return the distance along a ray to where it enters a circle, NO_HIT otherwise.
+
+    As `geometry.ray_circle_distances`: a ray starting inside the circle does not see it.
+    """
+    offset_x, offset_y = origin_x - centre_x, origin_y - centre_y
+    half_b = offset_x * dx + offset_y * dy
+    discriminant = half_b * half_b - ((offset_x * offset_x + offset_y * offset_y)
+                                      - radius_squared)
+    if discriminant < 0.0:
+        return NO_HIT
+    entry = -half_b - math.sqrt(discriminant)
+    return entry if entry >= 0.0 else NO_HIT
+
+
+@_compiled
+def ray_segment_m(origin_x: float, origin_y: float, dx: float, dy: float, start_x: float,
+                  start_y: float, edge_x: float, edge_y: float) -> float:
+    """Return the distance along a ray to a segment (start, start + edge), NO_HIT if it misses.
+
+    As `geometry.ray_segment_distances`: a ray parallel to the segment misses it.
+    """
+    denominator = dx * edge_y - dy * edge_x
+    if abs(denominator) <= PARALLEL_TOLERANCE:
+        return NO_HIT
+    to_x, to_y = start_x - origin_x, start_y - origin_y
+    distance = (to_x * edge_y - to_y * edge_x) / denominator
+    along = (to_x * dy - to_y * dx) / denominator
+    if distance >= 0.0 and along >= 0.0 and along <= 1.0:
+        return distance
+    return NO_HIT
+
+
+@_compiled
+def _near_walls(x: float, y: float, walls: FloatArray, apothem: float, reach: float,
+                near: NDArray[np.intp]) -> int:
+    """Write into `near` the walls whose face is within `reach` of (x, y); return how many."""
+    count = 0
+    for m in range(walls.shape[0]):
+        if apothem - (x * walls[m, 4] + y * walls[m, 5]) <= reach:
+            near[count] = m
+            count += 1
+    return count
+
+
+@_compiled
+def _near_peers(position: FloatArray, b: int, i: int, reach_squared: float,
+                near: NDArray[np.intp]) -> int:
+    """Write into `near` robot i's peers within sqrt(reach_squared); return how many."""
+    count = 0
+    for j in range(position.shape[1]):
+        offset_x = position[b, j, 0] - position[b, i, 0]
+        offset_y = position[b, j, 1] - position[b, i, 1]
+        if j != i and offset_x * offset_x + offset_y * offset_y <= reach_squared:
+            near[count] = j
+            count += 1
+    return count
+
+
+@_kernel(numba.void(_F3, _F2, _F1, _F2, _F8, _F8, _F8, _F8, _F8, _F8, _written(_F8, 3)))
+def proximity_hits(position: FloatArray, yaw: FloatArray, ray_angles: FloatArray,
+                   walls: FloatArray, apothem: float, ring_radius: float, wall_reach: float,
+                   peer_reach_squared: float, radius_squared: float, ray_range: float,
+                   hits: FloatArray) -> None:
+    """Write the distance from the ring along each proximity ray to the first wall or peer.
+
+    Only the walls whose face is within `wall_reach` of the centre and the peers whose
+    centre is within the square root of `peer_reach_squared` are cast; a robot with none
+    reads NO_HIT on every ray without casting.
+
+    Args:
+        position: (B, N, 2) centres.
+        yaw: (B, N) headings of the sensor rings.
+        ray_angles: (K,) robot-frame ray directions.
+        walls: (M, 6) [start x, start y, edge x, edge y, normal x, normal y] of the faces.
+        apothem: distance from the arena centre to every face.
+        ring_radius: where the rays start, from the centre.
+        wall_reach: the farthest ray point from the centre.
+        peer_reach_squared: squared centre distance beyond which a peer cannot be met.
+        radius_squared: a body's squared radius.
+        ray_range: a ray's length.
+        hits: (B, N, K) out, metres from the ring, NO_HIT beyond `ray_range`.
+    """
+    num_episodes, num_robots = yaw.shape
+    near_walls = np.empty(walls.shape[0], dtype=np.intp)
+    near_peers = np.empty(num_robots, dtype=np.intp)
+    hits[:] = NO_HIT
+    for b in range(num_episodes):
+        for i in range(num_robots):
+            x, y = position[b, i, 0], position[b, i, 1]
+            wall_count = _near_walls(x, y, walls, apothem, wall_reach, near_walls)
+            peer_count = _near_peers(position, b, i, peer_reach_squared, near_peers)
+            if wall_count + peer_count == 0:
+                continue
+            for k in range(ray_angles.size):
+                angle = yaw[b, i] + ray_angles[k]
+                dx, dy = math.cos(angle), math.sin(angle)
+                origin_x, origin_y = x + ring_radius * dx, y + ring_radius * dy
+                nearest = NO_HIT
+                for m in near_walls[:wall_count]:
+                    nearest = min(nearest, ray_segment_m(
+                        origin_x, origin_y, dx, dy, walls[m, 0], walls[m, 1], walls[m, 2],
+                        walls[m, 3]))
+                for j in near_peers[:peer_count]:
+                    nearest = min(nearest, ray_circle_m(
+                        origin_x, origin_y, dx, dy, position[b, j, 0], position[b, j, 1],
+                        radius_squared))
+                if nearest <= ray_range:
+                    hits[b, i, k] = nearest
+
+
+@_compiled
+def _hidden(entry: float, horizontal: float, climb: float, sensor_height: float,
+            obstacle_height: float) -> bool:
+    """Return whether an obstacle entered at `entry` metres hides the light (`light._blocks`)."""
+    return entry <= horizontal and sensor_height + climb * entry <= obstacle_height
+
+
+@_kernel(numba.void(_F3, _F2, _F2, _F1, _B1, _F2, _F8, _F8, _F8, _F8, _written(_F8, 2),
+                    _written(_B1, 2), _written(_F8, 2), _written(_F8, 2)))
+def light_sight(position: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
+                light: FloatArray, outside: bool, walls: FloatArray, radius_squared: float,
+                sensor_height: float, robot_height: float, wall_height: float,
+                scaled: FloatArray, blocked: NDArray[np.bool_], bearing_y: FloatArray,
+                bearing_x: FloatArray) -> None:
+    """Write every robot's line of sight to one light: its length, whether it is hidden, where.
+
+    Args:
+        position: (B, N, 2) centres.
+        cos_yaw: (B, N) cosine of the headings.
+        sin_yaw: (B, N) sine of the headings.
+        light: (4,) [x, y, z, intensity] of the light.
+        outside: whether the light lies outside the arena, so walls may hide it.
+        walls: (M, 6) as `proximity_hits`.
+        radius_squared: a body's squared radius.
+        sensor_height: the height of the light sensors.
+        robot_height: the height of a robot body.
+        wall_height: the height of the walls.
+        scaled: (B, N) out, the 3-D sensor-to-light distance over the intensity.
+        blocked: (B, N) out, whether a peer's body or a wall hides the light.
+        bearing_y: (B, N) out, the first argument of the light's bearing in the robot frame,
+            arctan2(bearing_y, bearing_x).
+        bearing_x: (B, N) out, its second argument.
+    """
+    num_episodes, num_robots = cos_yaw.shape
+    rise = light[2] - sensor_height
+    for b in range(num_episodes):
+        for i in range(num_robots):
+            x, y = position[b, i, 0], position[b, i, 1]
+            offset_x, offset_y = light[0] - x, light[1] - y
+            horizontal = math.hypot(offset_x, offset_y)
+            if horizontal > 0.0:
+                dx, dy, climb = offset_x / horizontal, offset_y / horizontal, rise / horizontal
+            else:
+                dx, dy, climb = 1.0, 0.0, rise / 1.0
+            scaled[b, i] = math.hypot(horizontal, rise) / light[3]
+            hidden = False
+            for j in range(num_robots):
+                if j != i and _hidden(ray_circle_m(x, y, dx, dy, position[b, j, 0],
+                                                   position[b, j, 1], radius_squared),
+                                      horizontal, climb, sensor_height, robot_height):
+                    hidden = True
+                    break
+            if outside and not hidden:
+                for m in range(walls.shape[0]):
+                    if _hidden(ray_segment_m(x, y, dx, dy, walls[m, 0], walls[m, 1],
+                                             walls[m, 2], walls[m, 3]),
+                               horizontal, climb, sensor_height, wall_height):
+                        hidden = True
+                        break
+            blocked[b, i] = hidden
+            cos, sin = cos_yaw[b, i], sin_yaw[b, i]
+            bearing_y[b, i] = cos * offset_y - sin * offset_x
+            bearing_x[b, i] = cos * offset_x + sin * offset_y
+
+
+@_kernel(numba.types.UniTuple(_INDICES, 3)(_F3, _F8, _F8))
+def pairs_in_range(position: FloatArray, cutoff_squared: float, max_range: float
+                   ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+    """Return (episode, receiver, sender) of every ordered pair closer than `max_range`.
+
+    `cutoff_squared` is a generous squared pre-selection of `max_range`. Each unordered pair
+    is measured once: its offset one way is the exact negation of the other, and hypot
+    ignores signs, so both directions get the same distance.
+    """
+    num_episodes, num_robots = position.shape[0], position.shape[1]
+    capacity = num_episodes * num_robots * (num_robots - 1)
+    episode = np.empty(capacity, dtype=np.intp)
+    receiver = np.empty(capacity, dtype=np.intp)
+    sender = np.empty(capacity, dtype=np.intp)
+    count = 0
+    for b in range(num_episodes):
+        for i in range(num_robots):
+            for j in range(i + 1, num_robots):
+                offset_x = position[b, j, 0] - position[b, i, 0]
+                offset_y = position[b, j, 1] - position[b, i, 1]
+                if (offset_x * offset_x + offset_y * offset_y <= cutoff_squared
+                        and math.hypot(offset_x, offset_y) < max_range):
+                    episode[count], receiver[count], sender[count] = b, i, j
+                    episode[count + 1], receiver[count + 1], sender[count + 1] = b, j, i
+                    count += 2
+    return episode[:count], receiver[:count], sender[:count]
+
+
+@_kernel(numba.void(_F1, _F1, _written(_F8, 2)))
+def angular_weights(bearing: FloatArray, label_angles: FloatArray, weights: FloatArray
+                    ) -> None:
+    """Write the share of a light at each bearing that each light sensor reads.
+
+    1 - 2 D / pi where D = |bearing - label angle| (wrapped to [0, pi]) < pi / 2, else 0.
+
+    Args:
+        bearing: (P,) robot-frame bearings of the light.
+        label_angles: (K,) the sensors' label angles.
+        weights: (P, K) out.
+    """
+    for p in range(bearing.size):
+        for k in range(label_angles.size):
+            difference = bearing[p] - label_angles[k]
+            gap = abs(np.remainder(difference + math.pi, 2.0 * math.pi) - math.pi)
+            weights[p, k] = 1.0 - 2.0 * gap / math.pi if gap < math.pi / 2.0 else 0.0
+
+
+@_compiled
+def _clear_line(position: FloatArray, b: int, first: int, second: int,
+                radius_squared: float) -> bool:
+    """Return whether no third robot's body lies on the segment from `first` to `second`."""
+    start_x, start_y = position[b, first, 0], position[b, first, 1]
+    offset_x, offset_y = position[b, second, 0] - start_x, position[b, second, 1] - start_y
+    distance = math.hypot(offset_x, offset_y)
+    scale = distance if distance > 0.0 else 1.0
+    dx, dy = offset_x / scale, offset_y / scale
+    for k in range(position.shape[1]):
+        if k != first and k != second and ray_circle_m(
+                start_x, start_y, dx, dy, position[b, k, 0], position[b, k, 1],
+                radius_squared) <= distance:
+            return False
+    return True
+
+
+@_kernel(_written(_B1, 1)(_F3, _I1, _I1, _I1, _F8))
+def clear_lines(position: FloatArray, episode: NDArray[np.intp], first: NDArray[np.intp],
+                second: NDArray[np.intp], radius_squared: float) -> NDArray[np.bool_]:
+    """Return (P,) whether no third robot's body lies between robots first[p] and second[p]."""
+    clear = np.empty(episode.size, dtype=np.bool_)
+    for p in range(episode.size):
+        clear[p] = _clear_line(position, episode[p], first[p], second[p], radius_squared)
+    return clear
+
+
+@_kernel(numba.types.Tuple((_INDICES, _written(_F8, 1), _written(_F8, 1)))(
+    _F3, _F2, _F2, _I1, _I1, _I1, _F8, _F8, _F8, _written(_B1, 3), _written(_F8, 3)))
+def messages_in_sight(position: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
+                      episode: NDArray[np.intp], receiver: NDArray[np.intp],
+                      sender: NDArray[np.intp], radius_squared: float, metres_to_cm: float,
+                      range_offset_cm: float, received: NDArray[np.bool_],
+                      range_cm: FloatArray) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+    """Deliver the messages of pairs in range whose line of sight is clear.
+
+    A pair's line of sight is traced once, from the lower index to the higher, and serves
+    both directions.
+
+    Args:
+        position: (B, N, 2) centres.
+        cos_yaw: (B, N) cosine of the headings.
+        sin_yaw: (B, N) sine of the headings.
+        episode: (P,) the episode of each pair whose message survived the loss.
+        receiver: (P,) its receiver.
+        sender: (P,) its sender.
+        radius_squared: a body's squared radius.
+        metres_to_cm: the reported range is metres_to_cm * d - range_offset_cm.
+        range_offset_cm: see metres_to_cm.
+        received: (B, N, N) out, False on entry; True where a message arrives.
+        range_cm: (B, N, N) out, zero on entry; the range of each message.
+
+    Returns:
+        The flat [b, i, j] index of each message and the arguments (y, x) of its bearing in
+        the receiver's frame, each (Q,).
+    """
+    num_robots = position.shape[1]
+    sight = np.zeros((position.shape[0], num_robots, num_robots), dtype=np.int8)  # 1 clear
+    flat = np.empty(episode.size, dtype=np.intp)
+    bearing_y, bearing_x = np.empty(episode.size), np.empty(episode.size)
+    count = 0
+    for p in range(episode.size):
+        b, i, j = episode[p], receiver[p], sender[p]
+        first, second = min(i, j), max(i, j)
+        if sight[b, first, second] == 0:
+            clear = _clear_line(position, b, first, second, radius_squared)
+            sight[b, first, second] = 1 if clear else -1
+        if sight[b, first, second] < 0:
+            continue
+        offset_x = position[b, j, 0] - position[b, i, 0]
+        offset_y = position[b, j, 1] - position[b, i, 1]
+        received[b, i, j] = True
+        range_cm[b, i, j] = metres_to_cm * math.hypot(offset_x, offset_y) - range_offset_cm
+        cos, sin = cos_yaw[b, i], sin_yaw[b, i]
+        flat[count] = (b * num_robots + i) * num_robots + j
+        bearing_y[count] = cos * offset_y - sin * offset_x
+        bearing_x[count] = cos * offset_x + sin * offset_y
+        count += 1
+    return flat[:count], bearing_y[:count], bearing_x[:count]
