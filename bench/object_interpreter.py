@@ -163,10 +163,10 @@ def reciprocal(value: float) -> float:
 
 _MASK = (1 << 64) - 1
 # The hash's own constants (`randomness` is their one source of truth).
-_GOLDEN = int(randomness._GOLDEN)
-_MIX_1, _MIX_2 = int(randomness._MIX_1), int(randomness._MIX_2)
-_KEY_ROBOT, _KEY_STEP = int(randomness._KEY_ROBOT), int(randomness._KEY_STEP)
-_KEY_DRAW = int(randomness._KEY_DRAW)
+_GOLDEN = int(randomness.GOLDEN)
+_MIX_1, _MIX_2 = int(randomness.MIX_1), int(randomness.MIX_2)
+_KEY_ROBOT, _KEY_STEP = int(randomness.KEY_ROBOT), int(randomness.KEY_STEP)
+_KEY_DRAW = int(randomness.KEY_DRAW)
 _TWO_TO_MINUS_53 = 2.0**-53
 
 

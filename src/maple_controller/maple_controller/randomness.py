@@ -47,13 +47,16 @@ class SeedError(ValueError):
     """A seed that is not an integer in [0, 2**64 - 1]."""
 
 
-_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
-_MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
-_MIX_2 = np.uint64(0x94D049BB133111EB)
-_KEY_ROBOT = np.uint64(0xD6E8FEB86659FD93)
-_KEY_STEP = np.uint64(0xA0761D6478BD642F)
-_KEY_DRAW = np.uint64(0xE7037ED1A0B428DB)
-_TWO_TO_MINUS_53 = 2.0**-53
+# The hash's constants: SplitMix64's increment and multipliers, and one multiplier per key.
+# Public so that a twin of the hash in another form (the sensors' compiled noise in
+# maple_sim.sensors.kernels, the bench's object interpreter) uses the very same numbers.
+GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
+MIX_2 = np.uint64(0x94D049BB133111EB)
+KEY_ROBOT = np.uint64(0xD6E8FEB86659FD93)
+KEY_STEP = np.uint64(0xA0761D6478BD642F)
+KEY_DRAW = np.uint64(0xE7037ED1A0B428DB)
+TWO_TO_MINUS_53 = 2.0**-53
 
 
 def check_seed(seed: object, name: str = 'seed') -> int:
@@ -77,27 +80,27 @@ def _counter(name: str, value: ArrayLike) -> NDArray[np.uint64]:
 def _mix(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
     """The SplitMix64 finaliser: a bijection of uint64 with full avalanche."""
     x = x ^ (x >> np.uint64(30))
-    x = x * _MIX_1
+    x = x * MIX_1
     x = x ^ (x >> np.uint64(27))
-    x = x * _MIX_2
+    x = x * MIX_2
     return x ^ (x >> np.uint64(31))
 
 
 def _step_round(state: NDArray[np.uint64], steps: NDArray[np.uint64]) -> NDArray[np.uint64]:
     """The third of the four rounds: mixes the control step into (seed, stream, robot)."""
     with np.errstate(over='ignore'):
-        return _mix(state ^ (steps * _KEY_STEP))
+        return _mix(state ^ (steps * KEY_STEP))
 
 
 def _draw_round(state: NDArray[np.uint64], draws: NDArray[np.uint64]) -> NDArray[np.uint64]:
     """The last round: mixes the draw index into (seed, stream, robot, step)."""
     with np.errstate(over='ignore'):
-        return _mix(state ^ (draws * _KEY_DRAW + _GOLDEN))
+        return _mix(state ^ (draws * KEY_DRAW + GOLDEN))
 
 
 def _unit_interval(bits: NDArray[np.uint64]) -> NDArray[np.float64]:
     """Map 64 random bits to float64 in [0, 1) from their top 53 bits."""
-    return (bits >> np.uint64(11)).astype(np.float64) * _TWO_TO_MINUS_53
+    return (bits >> np.uint64(11)).astype(np.float64) * TWO_TO_MINUS_53
 
 
 def random_bits(
@@ -120,8 +123,8 @@ def random_bits(
         _counter('draw', draw))
     seeds, robots, steps, draws = keys
     with np.errstate(over='ignore'):
-        state = _mix(seeds + _GOLDEN * np.uint64(int(Stream(stream))))
-        state = _mix(state ^ (robots * _KEY_ROBOT))
+        state = _mix(seeds + GOLDEN * np.uint64(int(Stream(stream))))
+        state = _mix(state ^ (robots * KEY_ROBOT))
     return _draw_round(_step_round(state, steps), draws)
 
 
@@ -177,8 +180,8 @@ def stream_keys(seed: ArrayLike, streams: ArrayLike, robot: ArrayLike) -> NDArra
     seeds, stream_values, robots = np.broadcast_arrays(
         _counter('seed', seed), stream_array.astype(np.uint64), _counter('robot', robot))
     with np.errstate(over='ignore'):
-        state = _mix(seeds + _GOLDEN * stream_values)
-        return _mix(state ^ (robots * _KEY_ROBOT))
+        state = _mix(seeds + GOLDEN * stream_values)
+        return _mix(state ^ (robots * KEY_ROBOT))
 
 
 def bits_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 0

@@ -9,9 +9,15 @@ They compute what the vectorised sensors computed, bit for bit: the same express
 the same order, in float64 with no fast-math, and every pre-selection they skip was only
 ever a shortcut that cannot change a result (a wall or a peer out of a ray's reach). Three
 functions stay in numpy, outside these loops, because numba's (the C library's) differ from
-numpy's SIMD ones in the last place for some arguments: exp, arctan2 and log. The keyed
-draws stay in `maple_controller.randomness`, their one implementation. The golden file of
-`tests/maple_sim/test_simulation_golden.py` holds every reading and pose bit of 300 steps.
+numpy's SIMD ones in the last place for some arguments: exp, arctan2 and log. The golden
+file of `tests/maple_sim/test_simulation_golden.py` holds every reading and pose bit of 300
+steps.
+
+The noise and loss draws finish the keyed hash of `maple_controller.randomness` here, in its
+last two rounds, with its constants: integer arithmetic, so the same bits
+(`tests/maple_sim/test_kernels.py` checks them against `randomness` on arbitrary keys). The
+hash stays in numpy there because the controller, which must run on a robot's own small
+computer, does not depend on numba.
 
 Every function takes plain float64 arrays and writes into arrays its caller allocated, so
 nothing here allocates per step but the message lists.
@@ -25,6 +31,8 @@ import math
 import numba
 import numpy as np
 from numpy.typing import NDArray
+
+from maple_controller.randomness import GOLDEN, KEY_DRAW, KEY_STEP, MIX_1, MIX_2, TWO_TO_MINUS_53
 
 FloatArray = NDArray[np.float64]
 
@@ -56,10 +64,59 @@ def _written(dtype: numba.types.Type, ndim: int) -> numba.types.Array:
     return numba.types.Array(dtype, ndim, 'A')
 
 
-_F8, _IP, _B1 = numba.float64, numba.intp, numba.boolean
+_F8, _IP, _B1, _U8 = numba.float64, numba.intp, numba.boolean, numba.uint64
 _F1, _F2, _F3 = _read(_F8, 1), _read(_F8, 2), _read(_F8, 3)
 _I1 = _read(_IP, 1)
 _INDICES = _written(_IP, 1)
+
+
+@_compiled
+def _splitmix(x: np.uint64) -> np.uint64:
+    """SplitMix64's finaliser, as `randomness._mix`."""
+    x = x ^ (x >> np.uint64(30))
+    x = x * MIX_1
+    x = x ^ (x >> np.uint64(27))
+    x = x * MIX_2
+    return x ^ (x >> np.uint64(31))
+
+
+@_compiled
+def uniform_draw(key: np.uint64, step: np.uint64, draw: np.uint64) -> float:
+    """Return `randomness.uniform_from_keys(key, step, draw)` for one key of `stream_keys`."""
+    state = _splitmix(key ^ (step * KEY_STEP))
+    bits = _splitmix(state ^ (draw * KEY_DRAW + GOLDEN))
+    return np.float64(bits >> np.uint64(11)) * TWO_TO_MINUS_53
+
+
+@_kernel(numba.void(_read(_U8, 3), _U8, _I1, _F8, _written(_F8, 3)))
+def sensor_noise(keys: NDArray[np.uint64], step: int, counts: NDArray[np.intp],
+                 level: float, noise: FloatArray) -> None:
+    """Write U(-level, level) noise for every sensor: `noise.sensor_noise`'s numbers.
+
+    Args:
+        keys: (B, N, S) `stream_keys` of each robot's S sensor streams.
+        step: the control step.
+        counts: (S,) the sensors of each stream; sensor k of stream s draws k.
+        level: the noise's half-width.
+        noise: (B, N, sum(counts)) out, the streams' sensors one after the other.
+    """
+    for b in range(keys.shape[0]):
+        for i in range(keys.shape[1]):
+            column = 0
+            for s in range(keys.shape[2]):
+                for k in range(counts[s]):
+                    value = uniform_draw(keys[b, i, s], step, np.uint64(k))
+                    noise[b, i, column] = level * (2.0 * value - 1.0)
+                    column += 1
+
+
+@_kernel(numba.void(_read(_U8, 2), _U8, _written(_F8, 3)))
+def uniform_draws(keys: NDArray[np.uint64], step: int, draws: FloatArray) -> None:
+    """Write draws[b, i, k] = `uniform_from_keys(keys[b, i], step, k)` for every k."""
+    for b in range(keys.shape[0]):
+        for i in range(keys.shape[1]):
+            for k in range(draws.shape[2]):
+                draws[b, i, k] = uniform_draw(keys[b, i], step, np.uint64(k))
 
 
 @_compiled
@@ -240,14 +297,24 @@ def light_sight(position: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
             bearing_x[b, i] = cos * offset_x + sin * offset_y
 
 
-@_kernel(numba.types.UniTuple(_INDICES, 3)(_F3, _F8, _F8))
-def pairs_in_range(position: FloatArray, cutoff_squared: float, max_range: float
-                   ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
-    """Return (episode, receiver, sender) of every ordered pair closer than `max_range`.
+@_kernel(numba.types.UniTuple(_INDICES, 3)(_F3, _read(_U8, 2), _U8, _F8, _F8, _F8))
+def surviving_messages(position: FloatArray, loss_keys: NDArray[np.uint64], step: int,
+                       cutoff_squared: float, max_range: float, loss: float
+                       ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+    """Return (episode, receiver, sender) of each message in range that survives the loss.
 
-    `cutoff_squared` is a generous squared pre-selection of `max_range`. Each unordered pair
-    is measured once: its offset one way is the exact negation of the other, and hypot
-    ignores signs, so both directions get the same distance.
+    A pair is in range when its centres are closer than `max_range` (`cutoff_squared` is a
+    generous squared pre-selection). Each unordered pair is measured once: its offset one
+    way is the exact negation of the other, and hypot ignores signs. The message from j to
+    i survives when uniform(loss_keys[b, i], step, draw=j) >= loss.
+
+    Args:
+        position: (B, N, 2) centres.
+        loss_keys: (B, N) `stream_keys` of RAB_LOSS per receiver.
+        step: the control step.
+        cutoff_squared: the squared pre-selection distance.
+        max_range: the sensor's range.
+        loss: the probability that a message is dropped.
     """
     num_episodes, num_robots = position.shape[0], position.shape[1]
     capacity = num_episodes * num_robots * (num_robots - 1)
@@ -260,11 +327,15 @@ def pairs_in_range(position: FloatArray, cutoff_squared: float, max_range: float
             for j in range(i + 1, num_robots):
                 offset_x = position[b, j, 0] - position[b, i, 0]
                 offset_y = position[b, j, 1] - position[b, i, 1]
-                if (offset_x * offset_x + offset_y * offset_y <= cutoff_squared
-                        and math.hypot(offset_x, offset_y) < max_range):
+                if (offset_x * offset_x + offset_y * offset_y > cutoff_squared
+                        or not math.hypot(offset_x, offset_y) < max_range):
+                    continue
+                if uniform_draw(loss_keys[b, i], step, np.uint64(j)) >= loss:
                     episode[count], receiver[count], sender[count] = b, i, j
-                    episode[count + 1], receiver[count + 1], sender[count + 1] = b, j, i
-                    count += 2
+                    count += 1
+                if uniform_draw(loss_keys[b, j], step, np.uint64(i)) >= loss:
+                    episode[count], receiver[count], sender[count] = b, j, i
+                    count += 1
     return episode[:count], receiver[:count], sender[:count]
 
 

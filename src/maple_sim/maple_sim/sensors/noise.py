@@ -23,9 +23,9 @@ from maple_controller.randomness import (
     Stream,
     stream_keys,
     uniform,
-    uniform_from_keys,
 )
 from maple_controller.reference_model import NUM_GROUND, NUM_LIGHT, NUM_PROXIMITY
+from maple_sim.sensors import kernels
 
 FloatArray = NDArray[np.float64]
 SeedArray = NDArray[np.uint64]
@@ -43,6 +43,7 @@ SENSOR_STREAMS = (Stream.PROXIMITY_NOISE, Stream.LIGHT_NOISE, Stream.GROUND_NOIS
 """The streams of the noisy sensors, in the order `StepNoise` carries them."""
 
 _SENSOR_COUNTS = (NUM_PROXIMITY, NUM_LIGHT, NUM_GROUND)
+_SENSOR_COUNT_ARRAY = np.array(_SENSOR_COUNTS, dtype=np.intp)
 
 
 def seed_array(seeds: Sequence[int] | NDArray[np.integer]) -> SeedArray:
@@ -175,16 +176,15 @@ class NoiseKeys:
 
     def step_noise(self, step: int) -> StepNoise:
         """Return the sensor noise and the loss keys of control step `step`."""
-        draws = np.concatenate([np.arange(count) for count in _SENSOR_COUNTS])
-        stream_of_draw = np.repeat(np.arange(len(_SENSOR_COUNTS)), _SENSOR_COUNTS)
-        keys = self.sensor[..., stream_of_draw]
-        noise = SENSOR_NOISE_LEVEL * (2.0 * uniform_from_keys(keys, step, draws) - 1.0)
+        noise = np.empty((*self.sensor.shape[:2], sum(_SENSOR_COUNTS)))
+        kernels.sensor_noise(self.sensor, step, _SENSOR_COUNT_ARRAY, SENSOR_NOISE_LEVEL, noise)
         proximity, light, ground = np.split(noise, np.cumsum(_SENSOR_COUNTS)[:-1], axis=-1)
         return StepNoise(proximity=proximity, light=light, ground=ground, rab_keys=self.rab)
 
     def wheel_factors(self, step: int) -> FloatArray:
         """Return (B, N, 2) float64 1 + N(0, 0.05) factors, as `noisy_wheel_speeds` applies."""
-        draws = uniform_from_keys(self.wheel, step, np.arange(4))  # (B, N, 4)
+        draws = np.empty((*self.wheel.shape[:2], 4))
+        kernels.uniform_draws(self.wheel[..., 0], step, draws)
         radius_u, angle_u = 1.0 - draws[..., 0::2], draws[..., 1::2]
         normal = np.sqrt(-2.0 * np.log(radius_u)) * np.cos(2.0 * math.pi * angle_u)
         return 1.0 + WHEEL_NOISE_STD_DEV * normal

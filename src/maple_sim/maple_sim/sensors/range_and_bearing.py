@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.randomness import Stream, stream_keys, uniform_from_keys
+from maple_controller.randomness import Stream, stream_keys
 from maple_controller.reference_model import RAB_MAX_RANGE_M, RAB_RANGE_OFFSET_CM
 from maple_controller.world_view import RobotPoses
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
@@ -133,16 +133,14 @@ def rab_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArra
     Returns:
         received, range_cm and bearing_rad, each (B, N, S), as `rab_messages`.
     """
-    episode, receiver, sender = kernels.pairs_in_range(position_m, _CUTOFF_SQUARED_M2,
-                                                       RAB_MAX_RANGE_M)
+    episode, receiver, sender = kernels.surviving_messages(
+        position_m, rab_keys, step, _CUTOFF_SQUARED_M2, RAB_MAX_RANGE_M, RAB_LOSS_PROBABILITY)
     num_robots = cos_yaw.shape[1]
-    survives = uniform_from_keys(rab_keys.reshape(-1)[episode * num_robots + receiver], step,
-                                 sender) >= RAB_LOSS_PROBABILITY
     shape = (*cos_yaw.shape, num_robots)
     received, range_cm, bearing_rad = np.zeros(shape, dtype=np.bool_), np.zeros(shape), \
         np.zeros(shape)
     flat, bearing_y, bearing_x = kernels.messages_in_sight(
-        position_m, cos_yaw, sin_yaw, episode[survives], receiver[survives], sender[survives],
+        position_m, cos_yaw, sin_yaw, episode, receiver, sender,
         _RADIUS_SQUARED_M2, CENTIMETRES_PER_METRE, RAB_RANGE_OFFSET_CM, received, range_cm)
     bearing_rad.reshape(-1)[flat] = np.arctan2(bearing_y, bearing_x)
     return received, range_cm, bearing_rad

@@ -1,0 +1,28 @@
+"""The sensor kernels' twin of the keyed hash draws randomness's numbers, bit for bit."""
+
+from __future__ import annotations
+
+from hypothesis import given
+from hypothesis import strategies as st
+import numpy as np
+
+from maple_controller.randomness import Stream, stream_keys, uniform_from_keys
+from maple_sim.sensors import kernels
+
+KEYS = st.integers(min_value=0, max_value=2**64 - 1)
+COUNTERS = st.integers(min_value=0, max_value=2**63 - 1)
+
+
+@given(key=KEYS, step=COUNTERS, draw=COUNTERS)
+def test_a_compiled_draw_equals_uniform_from_keys_for_any_key_step_and_draw(key, step, draw):
+    expected = uniform_from_keys(np.array([key], dtype=np.uint64), step, draw)[0]
+    assert kernels.uniform_draw(np.uint64(key), np.uint64(step), np.uint64(draw)) == expected
+
+
+@given(seed=KEYS, step=st.integers(min_value=0, max_value=10**6))
+def test_the_compiled_draws_of_a_batch_equal_uniform_from_keys(seed, step):
+    keys = stream_keys(np.array([[seed], [seed ^ 1]], dtype=np.uint64), Stream.WHEEL_NOISE,
+                       np.arange(5))  # (2, 5)
+    draws = np.empty((2, 5, 4))
+    kernels.uniform_draws(keys, step, draws)
+    assert draws.tobytes() == uniform_from_keys(keys[..., None], step, np.arange(4)).tobytes()
