@@ -29,15 +29,16 @@ import sys
 import tempfile
 import time
 
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-
 from maple_controller.ros import conversions, topics
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.process_pool import run_episodes
 from maple_design.episodes.spec import EpisodeSpec
-from maple_design.ros.graph_runner import free_domain_id, GraphProcesses, start_graph
+from maple_design.ros.graph_runner import (
+    free_domain_id,
+    GraphProcesses,
+    ScoreListener,
+    start_graph,
+)
 
 SOFTWARE = ('--fsm-config --nstates 2 --s0 0 --rwm0 4 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.57 '
             '--s1 2 --n1 1 --n1x0 0 --c1x0 2 --p1x0 0.57')
@@ -72,31 +73,22 @@ def rss_mb(pids: list[int]) -> float:
     return total_kb / 1024.0
 
 
-class Watcher:
-    """Listens to /clock and /tracking/score of one domain, and samples the graph's RSS."""
+class Watcher(ScoreListener):
+    """The launcher's ear on /tracking/score (which `start_graph` waits on), and on /clock."""
 
     def __init__(self, domain_id: int) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = rclpy.create_node('bench_watcher', context=self.context)
+        super().__init__(domain_id)
         self.first_clock: tuple[float, int] | None = None
-        self.scores: list[float] = []
-        self.node.create_subscription(topics.CLOCK.msg_type, topics.CLOCK.name,
-                                      self._on_clock, topics.CLOCK.qos)
-        self.node.create_subscription(topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
-                                      lambda msg: self.scores.append(msg.data),
-                                      topics.TRACKING_SCORE.qos)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        self._node.create_subscription(topics.CLOCK.msg_type, topics.CLOCK.name,
+                                       self._on_clock, topics.CLOCK.qos)
 
     def _on_clock(self, msg: object) -> None:
         if self.first_clock is None:
             self.first_clock = (time.monotonic(), conversions.clock_to_step(msg))
 
-    def close(self) -> None:
-        """Leave the domain."""
-        self.executor.shutdown()
-        rclpy.try_shutdown(context=self.context)
+    def spin_once(self, timeout_s: float) -> None:
+        """Take what has arrived, waiting up to `timeout_s`."""
+        self._executor.spin_once(timeout_sec=timeout_s)
 
 
 def watch(graph: GraphProcesses, watcher: Watcher) -> tuple[float, float]:
@@ -108,7 +100,7 @@ def watch(graph: GraphProcesses, watcher: Watcher) -> tuple[float, float]:
         if problem is not None or time.monotonic() > deadline:
             raise RuntimeError(problem or 'the episode timed out')
         count = len(watcher.scores)
-        watcher.executor.spin_once(timeout_sec=0.02)
+        watcher.spin_once(0.02)
         if len(watcher.scores) > count:
             last_score = time.monotonic()
         if time.monotonic() > next_sample:
@@ -124,7 +116,7 @@ def run_graph(spec: EpisodeSpec, per_process: int, record: Path | None, label: s
         watcher = Watcher(domain_id)
         started = time.monotonic()
         try:
-            start_graph(graph, spec, per_process, record)
+            start_graph(graph, spec, per_process, record, watcher)
             last_score, peak = watch(graph, watcher)
         finally:
             graph.stop()

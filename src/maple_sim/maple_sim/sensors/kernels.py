@@ -1,4 +1,4 @@
-"""Compiled loops for the sensors' geometry: ray casts, lines of sight and robot pairs.
+"""Compiled loops for the sensors: ray casts, lines of sight, robot pairs and noise draws.
 
 Sensing a step is a few hundred small array operations when written in numpy, and at the
 batch sizes a design race runs (a handful of episodes per call) their fixed cost, not the
@@ -19,8 +19,8 @@ last two rounds, with its constants: integer arithmetic, so the same bits
 hash stays in numpy there because the controller, which must run on a robot's own small
 computer, does not depend on numba.
 
-Every function takes plain float64 arrays and writes into arrays its caller allocated, so
-nothing here allocates per step but the message lists.
+The kernels take plain arrays and write the readings into arrays their caller allocated;
+only the lists of pairs and messages are allocated here.
 """
 
 from __future__ import annotations
