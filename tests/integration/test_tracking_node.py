@@ -28,8 +28,8 @@ def drive(tmp_path, skip: int) -> dict:
 
 def test_the_tracker_publishes_every_steps_score_and_reports_a_missing_step(tmp_path):
     result = drive(tmp_path, skip=7)
-    # Every pose message but the missing step's is answered (step 0 with the score 0).
-    assert len(result['scores']) == 1201 - 1
+    # The score before any step, then one per step 1..1200 but the missing one.
+    assert len(result['scores']) == 1 + 1200 - 1
     assert result['scores'][0] == 0.0
     # Loaded at steps 1..199, delivers at 200, again at 600 and 1000: three items.
     assert result['scores'][-1] == 3.0

@@ -20,6 +20,7 @@ from rclpy.executors import SingleThreadedExecutor
 
 from maple_controller.reference_model import WheelCommand
 from maple_controller.ros import conversions, topics
+from maple_controller.ros.matching import once
 from maple_sim.arena.mission import load_mission
 
 ROS2 = str(Path(__file__).resolve().parents[2] / 'ros2_ws' / 'bin' / 'ros2')
@@ -46,8 +47,15 @@ class ScriptedSwarm:
                 self.node.create_subscription(
                     topic.msg_type, topic.in_namespace(namespace),
                     self._sensor(robot, topic.name), topic.qos)
-        self.node.create_subscription(topics.TRACKING_POSES.msg_type, topics.TRACKING_POSES.name,
-                                      self._on_poses, topics.TRACKING_POSES.qos)
+        poses = self.node.create_subscription(
+            topics.TRACKING_POSES.msg_type, topics.TRACKING_POSES.name, self._on_poses,
+            topics.TRACKING_POSES.qos)
+        # Stands in for the tracker the simulator awaits: its first score says this reader
+        # of the poses has matched the simulator.
+        score = self.node.create_publisher(topics.TRACKING_SCORE.msg_type,
+                                           topics.TRACKING_SCORE.name, topics.TRACKING_SCORE.qos)
+        once(self.node, lambda: poses.get_publisher_count() > 0,
+             lambda: score.publish(conversions.score_to_msg(0.0)))
 
     def _sensor(self, robot: int, name: str):
         def keep(msg: object) -> None:

@@ -3,7 +3,8 @@
     python tracker_driver.py --out result.json [--skip 7]
 
 Robot 0 makes two trips from a source to the nest; the others stay still. Every step is sent
-in lockstep (the next poses only after the score of the last ones came back).
+in lockstep (the next poses only after the score of the last ones came back), starting once
+the tracker's first score (sent when its reader has matched this publisher) is heard.
 """
 
 from __future__ import annotations
@@ -49,13 +50,14 @@ def run(skip: int) -> dict:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     deadline = time.monotonic() + 30
-    while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
+    while (publisher.get_subscription_count() == 0 or not scores) and \
+            time.monotonic() < deadline:  # matched both ways: the tracker's first score is out
         executor.spin_once(timeout_sec=0.1)
     for step in range(STEPS + 1):
         if step == skip:
             continue
         poses = RobotPoses(position_m=scripted_position(step)[None], yaw_rad=np.zeros((1, ROBOTS)))
-        expected = len(scores) + 1
+        expected = len(scores) + (step > 0)  # the starting positions are not scored
         publisher.publish(conversions.poses_to_msg(poses, 0, step))
         while len(scores) < expected and time.monotonic() < deadline + 60:
             executor.spin_once(timeout_sec=0.05)

@@ -154,8 +154,8 @@ def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: in
     """Start the tracker, the controllers, the recorder (if any) and the simulator."""
     mission = cached_mission(spec.mission)
     recorders = int(record is not None)
-    graph.start('tracker', 'maple_tracking', 'tracker', mission=spec.mission,
-                exit_when_done='true', listeners=1 + recorders)
+    graph.start('tracker', 'maple_tracking', 'tracker', mission=spec.mission,  # heard by us,
+                exit_when_done='true', listeners=2 + recorders)  # the simulator, the recorders
     listener.wait_for_tracker(graph, STARTUP_TIMEOUT_S)
     for first in range(0, mission.num_robots, robots_per_process):
         count = min(robots_per_process, mission.num_robots - first)

@@ -45,7 +45,9 @@ class SimulatorNode(Node):
         mission (string): a shipped mission name or a mission file (default 'aggregation').
         seed (int): the episode seed (default 1).
         substeps (int): physics sub-steps per control step (default 10).
-        wait_for_tracker (bool): do not start before /tracking/poses has a subscriber.
+        wait_for_tracker (bool): do not start before /tracking/poses has a subscriber and the
+            tracker's first score is heard (which it sends once its reader has matched this
+            node's poses: the handshake that no time-out can replace).
         recorders (int): do not start before this many more subscribers (recorders) listen
             to every topic, and in lockstep advance past a step only once every recorder has
             reported it on /recorder/progress (default 0).
@@ -61,7 +63,8 @@ class SimulatorNode(Node):
 
     Subscriptions:
         <ns>/cmd_vel (geometry_msgs/TwistStamped) of every robot; /recorder/progress
-        (rosgraph_msgs/Clock) when awaiting recorders.
+        (rosgraph_msgs/Clock) when awaiting recorders; /tracking/score (std_msgs/Float64)
+        when awaiting the tracker.
     """
 
     def __init__(self) -> None:
@@ -84,6 +87,7 @@ class SimulatorNode(Node):
         self._latest: dict[int, tuple[int, object]] = {}
         self._late_said: set[int] = set()
         self._recorded: Counter[int] = Counter()
+        self._tracker_heard = False
         self._create_endpoints()
 
     def _create_endpoints(self) -> None:
@@ -105,7 +109,15 @@ class SimulatorNode(Node):
         self._progress = self.create_subscription(
             RECORDER_PROGRESS.msg_type, RECORDER_PROGRESS.name, self._on_progress,
             RECORDER_PROGRESS.qos, event_callbacks=quiet_subscription_events())
+        if self._wait_for_tracker:
+            self._tracker_score = self.create_subscription(
+                topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
+                self._on_tracker_score, topics.TRACKING_SCORE.qos,
+                event_callbacks=quiet_subscription_events())
         self._markers.publish(conversions.markers_to_msg(arena_markers(self.mission)))
+
+    def _on_tracker_score(self, msg: object) -> None:
+        self._tracker_heard = True
 
     def _command_callback(self, robot: int):  # noqa: ANN202 - returns a subscription callback
         def store(msg: object) -> None:
@@ -123,7 +135,8 @@ class SimulatorNode(Node):
     def listeners_ready(self) -> bool:
         """Return True once the tracker and the recorders (if awaited) listen."""
         poses = int(self._wait_for_tracker) + self._recorders
-        return (self._poses.get_subscription_count() >= poses
+        return ((self._tracker_heard or not self._wait_for_tracker)
+                and self._poses.get_subscription_count() >= poses
                 and self._clock_publisher.get_subscription_count() >= self._recorders
                 and self._markers.get_subscription_count() >= self._recorders)
 

@@ -143,8 +143,8 @@ def light_visible(poses: RobotPoses, light: Light, arena: Arena) -> BoolArray:
     """
     geometry = LightGeometry(light, not arena.inner_boundary.contains(light.position_m[:2]),
                              np.array([*light.position_m, light.intensity], dtype=np.float64))
-    heading = np.zeros(poses.position_m.shape[:-1])
-    return ~_sight(poses.position_m, heading + 1.0, heading, geometry,
+    shape = poses.position_m.shape[:-1]  # any heading: cos 1, sin 0
+    return ~_sight(poses.position_m, np.ones(shape), np.zeros(shape), geometry,
                    WallGeometry.of(arena)).blocked
 
 

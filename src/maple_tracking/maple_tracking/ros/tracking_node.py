@@ -10,7 +10,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from maple_controller.ros import conversions, topics
-from maple_controller.ros.matching import once_heard
+from maple_controller.ros.matching import once, once_heard
 from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_sim.arena.mission import load_mission, MissionError
 from maple_tracking.objectives import objective_for, ObjectiveError
@@ -30,9 +30,15 @@ class TrackingNode(Node):
         /tracking/poses (geometry_msgs/PoseArray): every robot's pose, one message per step.
 
     Publishers:
-        /tracking/score (std_msgs/Float64, transient local, `topics.SCORE_QOS`): the score
-            after every step; the last one, after step T, is the final score and stays
-            latched.
+        /tracking/score (std_msgs/Float64, transient local, `topics.SCORE_QOS`): first the
+            score before any step (0 poses scored), as soon as this node's poses reader has
+            matched a publisher of poses; then the score after every step 1..T. The last one
+            is the final score and stays latched.
+
+    The first score is the handshake of a lockstep episode: it tells the simulator that this
+    reader has matched its writer, which the writer's own count cannot tell (DDS matches the
+    two ends separately, and a reader matched late never gets what was sent before). So the
+    simulator sends step 0 only after hearing it, and no episode loses its first poses here.
     """
 
     def __init__(self) -> None:
@@ -45,11 +51,23 @@ class TrackingNode(Node):
             raise ValueError(f'parameter listeners must be >= 0, got {listeners}')
         self.keeper = ScoreKeeper(objective_for(mission), mission.num_robots,
                                   mission.duration_steps)
+        self._first_score_out = False
         self.score_publisher = self.create_publisher(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name, topics.TRACKING_SCORE.qos)
-        once_heard(self, self.score_publisher, listeners, lambda: self.create_subscription(
+        once_heard(self, self.score_publisher, listeners, self._listen)
+
+    def _listen(self) -> None:
+        """Subscribe to the poses; publish the first score once a publisher of them matches."""
+        poses = self.create_subscription(
             topics.TRACKING_POSES.msg_type, topics.TRACKING_POSES.name, self._on_poses,
-            topics.TRACKING_POSES.qos))
+            topics.TRACKING_POSES.qos)
+        once(self, lambda: poses.get_publisher_count() > 0, self._publish_first_score)
+
+    def _publish_first_score(self) -> None:
+        """Publish the score before any step, once (poses arriving first also trigger it)."""
+        if not self._first_score_out:
+            self._first_score_out = True
+            self.score_publisher.publish(conversions.score_to_msg(self.keeper.score))
 
     def _on_poses(self, msg: object) -> None:
         try:
@@ -59,6 +77,9 @@ class TrackingNode(Node):
         except (ValueError, TrackingError) as error:
             self.get_logger().error(f'poses not scored: {error}')
             return
+        self._publish_first_score()
+        if step == 0:
+            return  # the starting positions: nothing scored, the first score says so
         if len(self.keeper.missing_steps) > missing:
             self.get_logger().warning(f'poses of steps {self.keeper.missing_steps[missing:]} '
                                       'never arrived; they are not scored')
