@@ -108,3 +108,17 @@ def test_casting_only_nearby_walls_and_peers_equals_casting_everything():
     hits = ray_hit_distances(squeezed, ARENA)
     assert np.isfinite(hits).any()
     np.testing.assert_array_equal(hits, brute_force_hits(squeezed))
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_crowded_swarms_at_the_walls_read_what_casting_everything_gives(seed):
+    # Crowded swarms pressed against a wall, at random headings: many rays graze walls and
+    # peers at the edge of their reach, where a pre-selection too narrow would drop a hit.
+    rng = np.random.default_rng(seed)
+    centre = rng.uniform(1.05, 1.15) * np.array([np.cos(seed), np.sin(seed)])
+    position = centre + rng.uniform(-0.12, 0.12, size=(8, 20, 2))
+    robots = RobotPoses(position_m=position, yaw_rad=rng.uniform(-np.pi, np.pi, size=(8, 20)))
+    hits = ray_hit_distances(robots, ARENA)
+    assert np.isfinite(hits).sum() > 100
+    np.testing.assert_array_equal(hits, brute_force_hits(robots))
+
