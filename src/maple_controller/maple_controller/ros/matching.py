@@ -17,6 +17,11 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 
 MATCH_CHECK_S = 0.05
+SETTLE_S = 0.5
+"""Wait after a writer has seen its readers before sending what they must not miss: DDS matches
+the two ends of a connection separately, and a volatile reader that matches the writer only
+after a message was sent never gets that message. Half a second on one host covers it when
+no handshake can (results never depend on it)."""
 
 
 def once(node: Node, ready: Callable[[], bool], then: Callable[[], None]) -> None:

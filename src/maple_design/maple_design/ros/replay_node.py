@@ -17,11 +17,13 @@ import sys
 import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
 from maple_controller.ros import conversions, topics
+from maple_controller.ros.matching import SETTLE_S
 from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_design.recording.info import recording_info
 from maple_design.recording.mcap_reading import (
@@ -34,6 +36,9 @@ from maple_design.recording.mcap_reading import (
 from maple_design.recording.render import FORMATS, render_recording, RenderError
 from maple_design.ros.episode_recording import episode_trace, recorded_mission
 from maple_sim.arena.mission import load_mission, MissionError
+
+DELIVERY_TIMEOUT_S = 5.0
+"""Longest wait, after the last message, for the readers to acknowledge everything."""
 
 
 def message_class(type_name: str) -> type:
@@ -89,18 +94,37 @@ class ReplayNode(Node):
             self._topic_publishers[message.topic].publish(message.data)
         return len(messages)
 
+    def wait_for_delivery(self, timeout_s: float) -> None:
+        """Wait until every matched reader has acknowledged what was published, or timeout_s.
+
+        Exiting right after the last message could lose the messages still on their way;
+        a reader that never acknowledges holds the replay no longer than `timeout_s`.
+        """
+        deadline = time.monotonic() + timeout_s
+        for publisher in self._topic_publishers.values():
+            left = max(0.0, deadline - time.monotonic())
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
+
     def _publish_clock(self, time_ns: int) -> None:
         clock = conversions.step_to_clock(0)
         clock.clock.sec, clock.clock.nanosec = divmod(time_ns, 10**9)
         self._topic_publishers[topics.CLOCK.name].publish(serialize_message(clock))
 
     def wait_for_subscribers(self, timeout_s: float) -> None:
-        """Give late subscribers up to `timeout_s` to match before playing starts."""
+        """Give late subscribers up to `timeout_s` to match before playing starts.
+
+        Playing starts once every topic has a subscriber (a reader of all of them, such as a
+        recorder, then misses nothing), or at the deadline with whatever has matched. After a
+        match it waits `SETTLE_S` more, since a reader may match a writer after the writer
+        matched it, and would miss what was sent in between.
+        """
         deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if any(p.get_subscription_count() for p in self._topic_publishers.values()):
-                return
+        publishers = self._topic_publishers.values()
+        while time.monotonic() < deadline and not all(
+                p.get_subscription_count() for p in publishers):
             time.sleep(0.05)
+        if any(p.get_subscription_count() for p in publishers):
+            time.sleep(SETTLE_S)
 
 
 def parse_arguments(argv: list[str]) -> argparse.Namespace:
@@ -111,7 +135,8 @@ def parse_arguments(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
     parser.add_argument('--loop', action='store_true', help='play again until stopped')
     parser.add_argument('--wait', type=float, default=2.0,
-                        help='seconds to wait for a subscriber before playing (default 2)')
+                        help='longest wait for a subscriber on every topic before playing '
+                        '(default 2 s)')
     parser.add_argument('--info', action='store_true',
                         help='print topics, message counts, duration and metadata; no playing')
     parser.add_argument('--render', type=Path, metavar='OUT',
@@ -136,6 +161,7 @@ def play(recording: Recording, args: argparse.Namespace, ros_args: list[str]) ->
             count = node.play_once(args.rate)
             while args.loop:
                 count += node.play_once(args.rate)
+            node.wait_for_delivery(DELIVERY_TIMEOUT_S)
             print(f'replayed {count} messages from {args.recording}')
         return 0
     except RecordingError as error:

@@ -23,6 +23,7 @@ from rclpy.node import Node
 from maple_controller.reference_model import CONTROL_PERIOD_S
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.endpoints import quiet_publisher_events, quiet_subscription_events
+from maple_controller.ros.matching import SETTLE_S
 from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_sim.arena.markers import arena_markers
 from maple_sim.arena.mission import load_mission, MissionError
@@ -32,10 +33,6 @@ from maple_sim.simulation import BatchSimulation
 RESEND_S = 1.0
 """A step's readings are sent again to robots whose command is this late (a reader matched
 after a message was sent never gets it: see SETTLE_S); a normal step takes milliseconds."""
-SETTLE_S = 0.5
-"""Wait after every listener is matched before step 0: DDS matches the two ends of a connection
-separately, and a volatile reader that matches the writer only after a message was sent never
-gets that message. Half a second on one host covers it; results do not depend on it."""
 
 
 class SimulatorNode(Node):
