@@ -79,13 +79,16 @@ class LightGeometry:
     outside: bool
     source: FloatArray
 
+    @classmethod
+    def of(cls, light: Light, arena: Arena) -> LightGeometry:
+        """Return `light` as the sensors see it in `arena`."""
+        return cls(light, not arena.inner_boundary.contains(light.position_m[:2]),
+                   np.array([*light.position_m, light.intensity], dtype=np.float64))
+
 
 def lights_of(mission: Mission) -> tuple[LightGeometry, ...]:
     """Return the mission's lights, each with whether it lies outside the arena."""
-    return tuple(
-        LightGeometry(light, not mission.arena.inner_boundary.contains(light.position_m[:2]),
-                      np.array([*light.position_m, light.intensity], dtype=np.float64))
-        for light in mission.lights)
+    return tuple(LightGeometry.of(light, mission.arena) for light in mission.lights)
 
 
 def light_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
@@ -141,11 +144,9 @@ def light_visible(poses: RobotPoses, light: Light, arena: Arena) -> BoolArray:
     Returns:
         (B, N) bool.
     """
-    geometry = LightGeometry(light, not arena.inner_boundary.contains(light.position_m[:2]),
-                             np.array([*light.position_m, light.intensity], dtype=np.float64))
     shape = poses.position_m.shape[:-1]  # any heading: cos 1, sin 0
-    return ~_sight(poses.position_m, np.ones(shape), np.zeros(shape), geometry,
-                   WallGeometry.of(arena)).blocked
+    return ~_sight(poses.position_m, np.ones(shape), np.zeros(shape),
+                   LightGeometry.of(light, arena), WallGeometry.of(arena)).blocked
 
 
 @dataclass(frozen=True, eq=False)
