@@ -1,10 +1,12 @@
 """Drives a real tracker process: publishes a scripted foraging episode, collects the scores.
 
-    python tracker_driver.py --out result.json [--skip 7]
+    python tracker_driver.py --out result.json [--skip 7] [--stall 30]
 
 Robot 0 makes two trips from a source to the nest; the others stay still. Every step is sent
 in lockstep (the next poses only after the score of the last ones came back), starting once
-the tracker's first score (sent when its reader has matched this publisher) is heard.
+the tracker's first score (sent when its reader has matched this publisher) is heard. With
+`--stall N` the tracker is stopped (SIGSTOP) while the first N steps are sent at once, as a
+tracker starved of CPU on a loaded machine falls behind a simulator that does not wait for it.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ def scripted_position(step: int) -> np.ndarray:
     return position
 
 
-def run(skip: int) -> dict:
+def run(skip: int, stall: int) -> dict:
     tracker = subprocess.Popen(
         [ROS2, 'run', 'maple_tracking', 'tracker', '--ros-args', '-p', 'mission:=foraging'],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -53,12 +55,20 @@ def run(skip: int) -> dict:
     while (publisher.get_subscription_count() == 0 or not scores) and \
             time.monotonic() < deadline:  # matched both ways: the tracker's first score is out
         executor.spin_once(timeout_sec=0.1)
+    if stall > 0:
+        tracker.send_signal(signal.SIGSTOP)
+    expected = len(scores)
     for step in range(STEPS + 1):
         if step == skip:
             continue
         poses = RobotPoses(position_m=scripted_position(step)[None], yaw_rad=np.zeros((1, ROBOTS)))
-        expected = len(scores) + (step > 0)  # the starting positions are not scored
+        expected += step > 0  # the starting positions are not scored
         publisher.publish(conversions.poses_to_msg(poses, 0, step))
+        if step == stall:
+            time.sleep(0.5)  # every stalled step has reached the stopped tracker's host
+            tracker.send_signal(signal.SIGCONT)
+        if step < stall:
+            continue
         while len(scores) < expected and time.monotonic() < deadline + 60:
             executor.spin_once(timeout_sec=0.05)
     tracker.send_signal(signal.SIGINT)
@@ -70,10 +80,11 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument('--out', required=True)
     parser.add_argument('--skip', type=int, default=-1)
+    parser.add_argument('--stall', type=int, default=0)
     args = parser.parse_args()
     rclpy.init()
     try:
-        Path(args.out).write_text(json.dumps(run(args.skip)))
+        Path(args.out).write_text(json.dumps(run(args.skip, args.stall)))
     finally:
         rclpy.try_shutdown()
     return 0

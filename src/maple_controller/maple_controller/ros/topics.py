@@ -42,6 +42,16 @@ for resending to a reader that fell behind (with a depth of 1, a score that need
 could be replaced before it was)."""
 
 
+def with_depth_at_least(qos: QoSProfile, depth: int) -> QoSProfile:
+    """Return `qos` keeping at least the last `depth` messages (still compatible with `qos`).
+
+    History is not part of QoS compatibility, so a reader that is not waited for (the tracker,
+    a recorder) can keep more than the writer does, and lose nothing when it falls behind.
+    """
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(qos.depth, depth),
+                      reliability=qos.reliability, durability=qos.durability)
+
+
 @dataclass(frozen=True)
 class Topic:
     """One topic of the contract.

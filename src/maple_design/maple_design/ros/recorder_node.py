@@ -20,7 +20,6 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from rclpy.qos import HistoryPolicy, QoSProfile
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
@@ -76,7 +75,8 @@ class RecorderNode(Node):
         self._progress: Publisher | None = None
         self._contract_subscriptions = [
             self.create_subscription(topic.msg_type, name, self._keeper(name),
-                                     deeper(topic.qos), raw=True,
+                                     topics.with_depth_at_least(topic.qos, HISTORY_DEPTH),
+                                     raw=True,
                                      event_callbacks=quiet_subscription_events())
             for name, topic in topics.all_topics(robots)]
         once(self, lambda: all(sub.get_publisher_count() for sub in self._contract_subscriptions),
@@ -105,12 +105,6 @@ class RecorderNode(Node):
                 poses = deserialize_message(data, topics.TRACKING_POSES.msg_type)
                 self._progress.publish(Clock(clock=poses.header.stamp))
         return keep
-
-
-def deeper(qos: QoSProfile) -> QoSProfile:
-    """Return `qos` with a history of at least `HISTORY_DEPTH` (still compatible with it)."""
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(qos.depth, HISTORY_DEPTH),
-                      reliability=qos.reliability, durability=qos.durability)
 
 
 def stop_requests() -> threading.Event:

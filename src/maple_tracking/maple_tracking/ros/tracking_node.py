@@ -27,7 +27,9 @@ class TrackingNode(Node):
             subscribers (default 0; a graph episode passes its launcher and recorders).
 
     Subscriptions:
-        /tracking/poses (geometry_msgs/PoseArray): every robot's pose, one message per step.
+        /tracking/poses (geometry_msgs/PoseArray): every robot's pose, one message per step,
+            with a history as long as the episode: a lockstep simulator does not wait for the
+            tracker, so a tracker starved of CPU may fall many steps behind and must lose none.
 
     Publishers:
         /tracking/score (std_msgs/Float64, transient local, `topics.SCORE_QOS`): first the
@@ -51,6 +53,8 @@ class TrackingNode(Node):
             raise ValueError(f'parameter listeners must be >= 0, got {listeners}')
         self.keeper = ScoreKeeper(objective_for(mission), mission.num_robots,
                                   mission.duration_steps)
+        self._poses_qos = topics.with_depth_at_least(topics.TRACKING_POSES.qos,
+                                                     mission.duration_steps + 1)
         self._first_score_out = False
         self.score_publisher = self.create_publisher(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name, topics.TRACKING_SCORE.qos)
@@ -60,7 +64,7 @@ class TrackingNode(Node):
         """Subscribe to the poses; publish the first score once a publisher of them matches."""
         poses = self.create_subscription(
             topics.TRACKING_POSES.msg_type, topics.TRACKING_POSES.name, self._on_poses,
-            topics.TRACKING_POSES.qos)
+            self._poses_qos)
         once(self, lambda: poses.get_publisher_count() > 0, self._publish_first_score)
 
     def _publish_first_score(self) -> None:
