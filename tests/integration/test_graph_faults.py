@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 import signal
 import subprocess
+import sys
 import time
 
 import pytest
@@ -31,6 +32,7 @@ ROS2 = str(WORKSPACE / 'bin' / 'ros2')
 CHOCOLATE = ('--fsm-config --nstates 2 --s0 0 --rwm0 4 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.57 '
              '--s1 2 --n1 1 --n1x0 0 --c1x0 2 --p1x0 0.57')
 STARTUP_TIMEOUT_S = 90.0
+SCORE_LISTENER_DRIVER = Path(__file__).parents[1] / 'support' / 'score_listener_driver.py'
 
 
 def episode_command(mission: Path, seed: int, record: Path, *extra: str) -> list[str]:
@@ -164,3 +166,25 @@ def test_two_graph_episodes_at_once_score_and_record_as_they_do_alone(tmp_path):
                 == read_tracking(solo).position_m.tobytes())
         assert read_tracking(both).scores[-1] == read_tracking(solo).scores[-1]
     assert together == alone
+
+
+def listen_to_scores(scores: int, steps: int) -> dict:
+    """What a launcher's score listener makes of a tracker that sent `scores` scores."""
+    command = [sys.executable, str(SCORE_LISTENER_DRIVER), '--scores', str(scores),
+               '--steps', str(steps)]
+    result = subprocess.run(['timeout', '-k', '5', '60', *in_loopback_namespace(command)],
+                            env=ros_environment(), capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr[-2000:]
+    return json.loads(result.stdout.splitlines()[-1])
+
+
+def test_the_launcher_takes_the_final_score_of_a_tracker_that_sent_every_step_at_once():
+    # A tracker that fell behind sends its last scores in a burst before exiting.
+    assert listen_to_scores(scores=1 + 150, steps=150) == {'score': 150.0}
+
+
+def test_a_tracker_that_missed_steps_fails_the_graph_episode_rather_than_score_it():
+    outcome = listen_to_scores(scores=1 + 140, steps=150)
+    assert outcome == {'error': 'the tracker published 140 step scores where the episode has '
+                                "150: the poses of some steps never reached it, so its final "
+                                "score is not the episode's"}

@@ -52,6 +52,16 @@ def with_depth_at_least(qos: QoSProfile, depth: int) -> QoSProfile:
                       reliability=qos.reliability, durability=qos.durability)
 
 
+def for_whole_episode(qos: QoSProfile, duration_steps: int) -> QoSProfile:
+    """Return `qos` keeping every message of an episode (one before the first step, one per step).
+
+    For the ends of a per-step topic that nobody waits for (the tracker's poses and scores):
+    a writer must keep them too, since a reader on this host may read a small message from the
+    writer's own memory (Fast DDS data sharing), where the writer's history reuses its slots.
+    """
+    return with_depth_at_least(qos, duration_steps + 1)
+
+
 @dataclass(frozen=True)
 class Topic:
     """One topic of the contract.

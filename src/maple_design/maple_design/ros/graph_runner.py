@@ -41,6 +41,9 @@ STEP_TIMEOUT_S = 15.0
 """The simulator's longest wait for one step's commands in a graph episode. A step takes
 milliseconds, but two graphs on a loaded 2-core machine can stall a process for seconds; a
 controller process that dies is noticed at once by the launcher, whatever this says."""
+FINAL_SCORES_S = 5.0
+"""The launcher's longest wait, once the tracker has exited, to take the scores it sent last
+(the tracker exits once its readers have acknowledged them, so they are already here)."""
 
 
 class GraphError(RuntimeError):
@@ -184,15 +187,17 @@ class ScoreListener:
     tracker, so even a fast episode on a loaded machine cannot end unheard.
     """
 
-    def __init__(self, domain_id: int) -> None:
-        """Join `domain_id` and subscribe to /tracking/score."""
+    def __init__(self, domain_id: int, duration_steps: int) -> None:
+        """Join `domain_id` and subscribe to /tracking/score, keeping every step's score."""
         self._context = Context()
         rclpy.init(context=self._context, domain_id=domain_id)
         self._node = rclpy.create_node('graph_launcher', context=self._context)
         self.scores: list[float] = []
+        self._expected = duration_steps + 1  # the score before any step, then one per step
         self._subscription = self._node.create_subscription(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
-            lambda msg: self.scores.append(msg.data), topics.TRACKING_SCORE.qos)
+            lambda msg: self.scores.append(msg.data),
+            topics.for_whole_episode(topics.TRACKING_SCORE.qos, duration_steps))
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self._node)
 
@@ -213,15 +218,26 @@ class ScoreListener:
                          f'the tracker did not come up within {timeout_s:.0f} s')
 
     def final_score(self, graph: GraphProcesses, timeout_s: float) -> float:
-        """Listen until the tracker is done; return its last score."""
+        """Listen until the tracker is done; return its last score.
+
+        Raises:
+            GraphError: also when the tracker scored fewer steps than the episode has (the
+                poses of some steps never reached it): its final score would be wrong.
+        """
         tracker = graph.processes['tracker']
         self._spin_until(graph, lambda: tracker.poll() is not None,
                          time.monotonic() + timeout_s,
                          f'the episode did not finish within {timeout_s:.0f} s')
-        self._executor.spin_once(timeout_sec=0.2)
+        deadline = time.monotonic() + FINAL_SCORES_S  # acknowledged: already on this host
+        while len(self.scores) < self._expected and time.monotonic() < deadline:
+            self._executor.spin_once(timeout_sec=0.05)
         problem = graph.failed()
         if problem is not None or not self.scores:
             raise GraphError(problem or 'the tracker ended without publishing a score')
+        if len(self.scores) != self._expected:
+            raise GraphError(f'the tracker published {len(self.scores) - 1} step scores where '
+                             f'the episode has {self._expected - 1}: the poses of some steps '
+                             "never reached it, so its final score is not the episode's")
         return self.scores[-1]
 
     def close(self) -> None:
@@ -243,7 +259,7 @@ def run_graph_episode(spec: EpisodeSpec, robots_per_process: int | None = None,
         folder = Path(log_dir) if log_dir is not None else Path(scratch)
         folder.mkdir(parents=True, exist_ok=True)
         graph = GraphProcesses(domain_id, folder)
-        listener = ScoreListener(domain_id)
+        listener = ScoreListener(domain_id, mission.duration_steps)
         try:
             start_graph(graph, spec, per_process, record, listener)
             score = listener.final_score(graph, timeout_s)

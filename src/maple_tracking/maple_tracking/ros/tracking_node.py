@@ -32,10 +32,10 @@ class TrackingNode(Node):
             tracker, so a tracker starved of CPU may fall many steps behind and must lose none.
 
     Publishers:
-        /tracking/score (std_msgs/Float64, transient local, `topics.SCORE_QOS`): first the
-            score before any step (0 poses scored), as soon as this node's poses reader has
-            matched a publisher of poses; then the score after every step 1..T. The last one
-            is the final score and stays latched.
+        /tracking/score (std_msgs/Float64, transient local, `topics.SCORE_QOS` keeping the
+            whole episode): first the score before any step (0 poses scored), as soon as this
+            node's poses reader has matched a publisher of poses; then the score after every
+            step 1..T. The last one is the final score and stays latched.
 
     The first score is the handshake of a lockstep episode: it tells the simulator that this
     reader has matched its writer, which the writer's own count cannot tell (DDS matches the
@@ -53,11 +53,12 @@ class TrackingNode(Node):
             raise ValueError(f'parameter listeners must be >= 0, got {listeners}')
         self.keeper = ScoreKeeper(objective_for(mission), mission.num_robots,
                                   mission.duration_steps)
-        self._poses_qos = topics.with_depth_at_least(topics.TRACKING_POSES.qos,
-                                                     mission.duration_steps + 1)
+        self._poses_qos = topics.for_whole_episode(topics.TRACKING_POSES.qos,
+                                                   mission.duration_steps)
         self._first_score_out = False
         self.score_publisher = self.create_publisher(
-            topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name, topics.TRACKING_SCORE.qos)
+            topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
+            topics.for_whole_episode(topics.TRACKING_SCORE.qos, mission.duration_steps))
         once_heard(self, self.score_publisher, listeners, self._listen)
 
     def _listen(self) -> None:
