@@ -2,8 +2,13 @@
 
 Run: `ros2_ws/enter python bench/irace_comparison.py [--problems synthetic mission]
 [--budgets 1000 5000] [--seeds 1-10] [--method maple] [--mission foraging] [--jobs 2]
-[--post-eval 50] [--out bench/results/irace.md]`. Needs Debian's `r-cran-irace` (3.5):
-`apt-get install r-cran-irace`.
+[--post-eval 50] [--out bench/results/irace.md] [--journal FILE.jsonl]`. Needs Debian's
+`r-cran-irace` (3.5): `apt-get install r-cran-irace`.
+
+With `--journal`, every design pair is appended to the file (one JSON line) as it ends, and a
+pair the file already holds is not run again: an interrupted comparison resumes where it
+stopped, and a table can grow seed by seed over several runs. The table is made from the
+journal's pairs of the requested problems, budgets and seeds.
 
 irace runs in Rscript (`bench/irace_race.R`) with a `targetRunnerParallel` that sends every race
 step's experiments here over a localhost socket; they are answered by the same evaluation our
@@ -28,6 +33,7 @@ import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 import hashlib
+import json
 from pathlib import Path
 import shutil
 import socket
@@ -223,41 +229,94 @@ class IraceHarness:
 
 
 @dataclass(frozen=True)
+class DesignPair:
+    """Both optimisers' design on one problem, budget and design seed (a journal line).
+
+    `ours_seconds` and `irace_seconds` are None for a pair entered from an older table that
+    kept only the total wall time; such pairs count for quality, not for the time ratio.
+    """
+
+    problem: str
+    budget: int
+    seed: int
+    ours: float
+    irace: float
+    ours_seconds: float | None
+    irace_seconds: float | None
+
+    @property
+    def key(self) -> tuple[str, int, int]:
+        """What identifies the pair in a journal."""
+        return self.problem, self.budget, self.seed
+
+
+def read_journal(path: Path | None) -> dict[tuple[str, int, int], DesignPair]:
+    """Return the design pairs a journal holds (none without one, or before its first line)."""
+    if path is None or not path.exists():
+        return {}
+    pairs = {}
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            pair = DesignPair(**json.loads(line))
+        except (TypeError, ValueError) as error:
+            raise SystemExit(f'irace_comparison: {path}:{number}: not a design pair: '
+                             f'{error}') from None
+        pairs[pair.key] = pair
+    return pairs
+
+
+def append_journal(path: Path | None, pair: DesignPair) -> None:
+    """Append a finished pair to the journal (nothing without one)."""
+    if path is not None:
+        with path.open('a') as journal:
+            journal.write(json.dumps(pair.__dict__) + '\n')
+
+
+@dataclass(frozen=True)
 class Comparison:
-    """Both optimisers on one problem and budget, one entry per design seed."""
+    """Both optimisers on one problem and budget, one pair per design seed."""
 
     problem: str
     budget: int
     higher_is_better: bool
-    ours: tuple[float, ...]
-    irace: tuple[float, ...]
-    ours_seconds: float
-    irace_seconds: float
+    pairs: tuple[DesignPair, ...]
 
     def row(self) -> str:
-        """The Markdown row."""
+        """The Markdown row; the time ratio is over the pairs whose times were kept."""
+        ours = [pair.ours for pair in self.pairs]
+        irace = [pair.irace for pair in self.pairs]
         worse = 'less' if self.higher_is_better else 'greater'
-        p_value = float(ranksums(self.ours, self.irace, alternative=worse).pvalue)
+        p_value = float(ranksums(ours, irace, alternative=worse).pvalue)
         verdict = 'not worse' if p_value >= SIGNIFICANCE else 'WORSE'
-        return (f'| {self.problem} | {self.budget} | {len(self.ours)} | '
-                f'{np.median(self.ours):.4g} | {np.median(self.irace):.4g} | {p_value:.3f} | '
-                f'{verdict} | {self.irace_seconds / self.ours_seconds:.2f} |')
+        timed = [pair for pair in self.pairs if pair.ours_seconds is not None]
+        ratio = (f'{sum(p.irace_seconds for p in timed) / sum(p.ours_seconds for p in timed):.2f}'
+                 + ('' if len(timed) == len(self.pairs) else
+                    f' (seeds {", ".join(str(p.seed) for p in timed)})') if timed else 'n/a')
+        return (f'| {self.problem} | {self.budget} | {len(self.pairs)} | '
+                f'{np.median(ours):.4g} | {np.median(irace):.4g} | {p_value:.3f} | '
+                f'{verdict} | {ratio} |')
 
 
 def compare(name: str, problem: object, budget: int, seeds: Sequence[int],
-            harness: IraceHarness, higher_is_better: bool) -> Comparison:
-    """Run both optimisers on every seed; print a line per design as it ends."""
-    ours, irace, times = [], [], [0.0, 0.0]
+            harness: IraceHarness, higher_is_better: bool, journal: Path | None) -> Comparison:
+    """Run both optimisers on every seed the journal lacks; print a line per design pair."""
+    done = read_journal(journal)
+    pairs = []
     for seed in seeds:
-        best, seconds = problem.ours(budget, seed)
-        ours.append(problem.quality(best))
-        times[0] += seconds
-        best, seconds = harness.run(problem.grammar, budget, seed, problem.evaluate)
-        irace.append(problem.quality(best))
-        times[1] += seconds
-        print(f'{name} budget {budget} seed {seed}: ours {ours[-1]:.4g}, irace {irace[-1]:.4g}',
-              flush=True)
-    return Comparison(name, budget, higher_is_better, tuple(ours), tuple(irace), *times)
+        pair = done.get((name, budget, seed))
+        if pair is None:
+            best, ours_seconds = problem.ours(budget, seed)
+            ours = problem.quality(best)
+            best, irace_seconds = harness.run(problem.grammar, budget, seed, problem.evaluate)
+            pair = DesignPair(name, budget, seed, ours, problem.quality(best), ours_seconds,
+                              irace_seconds)
+            append_journal(journal, pair)
+        pairs.append(pair)
+        print(f'{name} budget {budget} seed {seed}: ours {pair.ours:.4g}, '
+              f'irace {pair.irace:.4g}', flush=True)
+    return Comparison(name, budget, higher_is_better, tuple(pairs))
 
 
 def report(comparisons: Sequence[Comparison], args: argparse.Namespace) -> str:
@@ -270,8 +329,9 @@ def report(comparisons: Sequence[Comparison], args: argparse.Namespace) -> str:
                  'wall time irace / ours |',
              '|---|---:|---:|---:|---:|---:|---|---:|']
     designs = ['', 'Quality of each design, by design seed:', '']
-    designs += [f'- {c.problem} at {c.budget}: ours {", ".join(f"{q:.4g}" for q in c.ours)}; '
-                f'irace {", ".join(f"{q:.4g}" for q in c.irace)}' for c in comparisons]
+    designs += [f'- {c.problem} at {c.budget}: '
+                f'ours {", ".join(f"{p.ours:.4g}" for p in c.pairs)}; '
+                f'irace {", ".join(f"{p.irace:.4g}" for p in c.pairs)}' for c in comparisons]
     return '\n'.join(lines + [c.row() for c in comparisons] + designs) + '\n'
 
 
@@ -287,6 +347,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--jobs', type=int, default=2)
     parser.add_argument('--post-eval', type=int, default=50)
     parser.add_argument('--out', type=Path, default=RESULTS)
+    parser.add_argument('--journal', type=Path, default=None)
     args = parser.parse_args(argv)
     harness, seeds = IraceHarness(), parse_seed_ranges(args.seeds)
     comparisons = []
@@ -297,7 +358,7 @@ def main(argv: list[str] | None = None) -> int:
                         args.method, args.mission, pool, args.post_eval), True)}
         for name in args.problems:
             problem, higher = problems[name]
-            comparisons += [compare(name, problem, budget, seeds, harness, higher)
+            comparisons += [compare(name, problem, budget, seeds, harness, higher, args.journal)
                             for budget in args.budgets]
     table = report(comparisons, args)
     print(table, end='')
