@@ -1,7 +1,7 @@
-"""Benchmark BatchSimulation: episodes/s at B = 1, 8, 32, against the previous implementation.
+"""Benchmark BatchSimulation: episodes/s at B = 1, 8, 32, 64, against the previous implementation.
 
 Run: `ros2_ws/enter python bench/bench_simulation.py [--steps 1200] [--mission foraging]
-[--baseline-rev 80509b7]`.
+[--baseline-rev 80509b7] [--batch-sizes 1,8,32,64]`.
 
 Every robot drives straight ahead (a fixed, trivial command), so the swarm piles up against
 the walls as the episode goes on (the costliest case for the physics). Times are the CPU time
@@ -43,7 +43,7 @@ from maple_sim.sensors.noise import seed_array
 from maple_sim.sensors.suite import BatchSensing
 from maple_sim.simulation import BatchSimulation
 
-BATCH_SIZES = (1, 8, 32)
+BATCH_SIZES = (1, 8, 32, 64)
 BASELINE_REV = '80509b7'  # the commit before this optimisation
 RECORDED_BASELINE = {1: 0.55, 8: 1.45}  # episodes/s, bench of BASELINE_REV as first measured
 
@@ -162,6 +162,8 @@ def main() -> None:
     parser.add_argument('--steps', type=int, default=1200)
     parser.add_argument('--mission', default='foraging')
     parser.add_argument('--baseline-rev', default=BASELINE_REV)
+    parser.add_argument('--batch-sizes', default=','.join(map(str, BATCH_SIZES)),
+                        type=lambda text: [int(size) for size in text.split(',')])
     args = parser.parse_args()
     mission = load_mission(args.mission)
     print(f'mission {mission.name}, {mission.num_robots} robots, {args.steps} steps, '
@@ -169,7 +171,7 @@ def main() -> None:
           f'{args.baseline_rev}')
     print(f'{"B":>3} {"ep/s":>7} {"prev ep/s":>10} {"speed-up":>9} {"s/ep":>7} '
           f'{"sensing s/ep":>13} {"physics s/ep":>13} {"pymunk s/ep":>12} {"beyond pymunk":>14}')
-    for num_episodes in BATCH_SIZES:
+    for num_episodes in args.batch_sizes:
         _print_row(mission, args, num_episodes)
 
 
