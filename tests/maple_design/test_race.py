@@ -46,24 +46,42 @@ def test_no_test_before_first_test_then_the_critical_difference_eliminates():
     assert [c.id for c in race.ranked] == [1] and race.used == 50
 
 
-def test_elites_reuse_their_results_and_are_protected_until_their_last_old_task():
-    # elite 99 has results on old tasks 0..4 and is worst everywhere; the race visits new
-    # task 5 first, then the old tasks 0..4, then unseen 6, 7, ...
+def elite_race(min_survivors: int):
+    """Elite 99 has results on old tasks 0..4 and is worst everywhere; the race visits new
+    task 5 first, then the old tasks 0..4, then unseen 6, 7, ..."""
     old = {(99, t): 100.0 for t in range(5)}
     evaluate = Scripted(lambda c, t: 100.0 if c == 99 else float(c))
     order = tasks(1, 5) + tasks(5) + tasks(10, 6)
-    race = run_race(candidates([99, 1, 2, 3, 4, 5]), order, old, 1000, 2, SETTINGS, evaluate, 2)
+    race = run_race(candidates([99, 1, 2, 3, 4, 5]), order, old, 1000, min_survivors, SETTINGS,
+                    evaluate, 2)
     # position 1 (task 5): everyone runs, the elite included
     assert evaluate.calls[0] == ([99, 1, 2, 3, 4, 5], [5])
-    # positions 2..6 (old tasks 0..4): only new candidates run; 99 reuses its results
-    assert all(99 not in ids for ids, _ in evaluate.calls[1:6])
+    # then the old tasks: only new candidates run; 99 reuses its results
+    assert all(99 not in ids for ids, _ in evaluate.calls[1:])
+    assert race.results[(99, 0)] == 100.0
+    return race, evaluate
+
+
+def test_elites_reuse_their_results_and_are_protected_until_their_last_old_task():
+    # N_min = 1. The test at position 5 (CD = 0) drops 2..5 and would drop 99, but 99 still has
+    # task 4 ahead; the test at position 6 drops 99 (its protection is over, it is dominated).
+    race, evaluate = elite_race(min_survivors=1)
     assert [ts for _, ts in evaluate.calls[1:6]] == [[0], [1], [2], [3], [4]]
-    # test at position 5 (CD = 0) drops 2..5 and would drop 99, but 99 still has task 4 ahead;
-    # test at position 6 drops 99 (its protection is over, and it is dominated)
     assert evaluate.calls[5] == ([1], [4])
     assert [c.id for c in race.ranked] == [1]
     assert race.stop is RaceStop.MIN_SURVIVORS and race.tasks_visited == 6
-    assert race.used == 6 + 5 * 4 + 2 - 1 and race.results[(99, 0)] == 100.0
+    assert race.used == 6 + 5 * 4 + 1
+
+
+def test_a_race_may_stop_among_the_old_tasks_once_alive_elites_cover_them():
+    # N_min = 2. After the test at position 5 the alive are 1 and the protected elite 99,
+    # whose results cover old task 4: irace 3.5 stops there (alive <= N_min and every seen
+    # task has a result of an alive configuration), without running task 4.
+    race, evaluate = elite_race(min_survivors=2)
+    assert [ts for _, ts in evaluate.calls[1:]] == [[0], [1], [2], [3]]
+    assert race.stop is RaceStop.MIN_SURVIVORS and race.tasks_visited == 5
+    assert [c.id for c in race.ranked] == [1, 99]  # same counts on the 5 visited: rank sums
+    assert race.used == 6 + 5 * 4
 
 
 def test_elitist_limit_stops_after_two_tests_without_elimination():

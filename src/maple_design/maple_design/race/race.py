@@ -95,7 +95,7 @@ class _State:
     results: dict[tuple[int, int], float]
     alive: list[bool]
     protection: list[int]
-    checks_from: int
+    seen_through: int
     used: int = 0
     no_elimination: int = 0
     evaluations: list[Evaluation] = field(default_factory=list)
@@ -103,6 +103,17 @@ class _State:
 
     def alive_indices(self) -> list[int]:
         return [i for i, a in enumerate(self.alive) if a]
+
+    def seen_tasks_covered(self, seen: Sequence[Task], each_test: int) -> bool:
+        """Whether every seen task has a result of an alive candidate, in whole test blocks.
+
+        irace's `all_elite_instances_evaluated`: the race may stop only then. Alive elites
+        cover the tasks of earlier races, so a race can stop before it has gone through them.
+        """
+        alive = self.alive_indices()
+        has = np.array([[(self.candidates[i].id, t.index) in self.results for i in alive]
+                        for t in seen], dtype=bool).reshape(len(seen), len(alive))
+        return bool(has.any(axis=1).all() and (has.sum(axis=0) % each_test == 0).all())
 
     def pending(self, task: Task) -> list[int]:
         return [i for i in self.alive_indices()
@@ -116,11 +127,14 @@ def _start(candidates: Sequence[Candidate], tasks: Sequence[Task], results: Resu
                   [sum(row) for row in has], max(seen_positions, default=0))
 
 
-def _stop_before(state: _State, position: int, task: Task, budget: int, min_survivors: int,
-                 settings: Settings) -> RaceStop | None:
+def _stop_before(state: _State, tasks: Sequence[Task], position: int, budget: int,
+                 min_survivors: int, settings: Settings) -> RaceStop | None:
     """The checks before running the task at `position` (1-based); None: go on."""
-    if position <= state.checks_from or (position - 1) % settings.each_test:
+    seen = tasks[:max(state.seen_through, position - 1)]
+    if (position - 1) % settings.each_test or not state.seen_tasks_covered(
+            seen, settings.each_test):
         return None
+    task = tasks[position - 1]
     if len(state.alive_indices()) <= min_survivors:
         return RaceStop.MIN_SURVIVORS
     if state.used + len(state.pending(task)) * settings.each_test > budget:
@@ -232,7 +246,7 @@ def run_race(candidates: Sequence[Candidate], tasks: Sequence[Task], results: Re
     state = _start(candidates, tasks, results)
     stop, visited = RaceStop.TASKS_EXHAUSTED, len(tasks)
     for position, task in enumerate(tasks, start=1):
-        reason = _stop_before(state, position, task, budget, min_survivors, settings)
+        reason = _stop_before(state, tasks, position, budget, min_survivors, settings)
         if reason is not None:
             stop, visited = reason, position - 1
             break
