@@ -76,8 +76,8 @@ def rss_mb(pids: list[int]) -> float:
 class Watcher(ScoreListener):
     """The launcher's ear on /tracking/score (which `start_graph` waits on), and on /clock."""
 
-    def __init__(self, domain_id: int) -> None:
-        super().__init__(domain_id)
+    def __init__(self, domain_id: int, duration_steps: int) -> None:
+        super().__init__(domain_id, duration_steps)
         self.first_clock: tuple[float, int] | None = None
         self._node.create_subscription(topics.CLOCK.msg_type, topics.CLOCK.name,
                                        self._on_clock, topics.CLOCK.qos)
@@ -113,7 +113,7 @@ def run_graph(spec: EpisodeSpec, per_process: int, record: Path | None, label: s
     """Run one graph episode with `per_process` robots per controller process."""
     with free_domain_id() as domain_id, tempfile.TemporaryDirectory() as logs:
         graph = GraphProcesses(domain_id, Path(logs))
-        watcher = Watcher(domain_id)
+        watcher = Watcher(domain_id, cached_mission(spec.mission).duration_steps)
         started = time.monotonic()
         try:
             start_graph(graph, spec, per_process, record, watcher)
