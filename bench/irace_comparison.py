@@ -274,6 +274,17 @@ def append_journal(path: Path | None, pair: DesignPair) -> None:
             journal.write(json.dumps(pair.__dict__) + '\n')
 
 
+def time_ratio(pairs: Sequence[DesignPair]) -> str:
+    """Return irace's wall time over ours, over the pairs with kept times (named if not all)."""
+    timed = [pair for pair in pairs if pair.ours_seconds is not None]
+    if not timed:
+        return 'n/a'
+    ratio = sum(p.irace_seconds for p in timed) / sum(p.ours_seconds for p in timed)
+    if len(timed) == len(pairs):
+        return f'{ratio:.2f}'
+    return f'{ratio:.2f} (seeds {", ".join(str(p.seed) for p in timed)})'
+
+
 @dataclass(frozen=True)
 class Comparison:
     """Both optimisers on one problem and budget, one pair per design seed."""
@@ -290,10 +301,7 @@ class Comparison:
         worse = 'less' if self.higher_is_better else 'greater'
         p_value = float(ranksums(ours, irace, alternative=worse).pvalue)
         verdict = 'not worse' if p_value >= SIGNIFICANCE else 'WORSE'
-        timed = [pair for pair in self.pairs if pair.ours_seconds is not None]
-        ratio = (f'{sum(p.irace_seconds for p in timed) / sum(p.ours_seconds for p in timed):.2f}'
-                 + ('' if len(timed) == len(self.pairs) else
-                    f' (seeds {", ".join(str(p.seed) for p in timed)})') if timed else 'n/a')
+        ratio = time_ratio(self.pairs)
         return (f'| {self.problem} | {self.budget} | {len(self.pairs)} | '
                 f'{np.median(ours):.4g} | {np.median(irace):.4g} | {p_value:.3f} | '
                 f'{verdict} | {ratio} |')
