@@ -15,7 +15,14 @@ size after the other:
    its final poses must equal ours bit for bit;
 3. the same episodes again, stepped phase by phase as `BatchSimulation.step` does, timing
    the sensing, the physics, and within the physics the bare pymunk stepping (the limit
-   pymunk sets; issue 3). Its final poses are checked equal to those of run 1.
+   pymunk sets; issue 3): each sub-step a `Space.step`, as a plain pymunk program steps.
+   Its final poses are checked equal to those of run 1.
+
+`BatchSimulation` itself runs the first sub-step of a control step through `Space.step` and
+the others through Chipmunk's `cpSpaceStep` (`EpisodeSpace.advance`), which skips pymunk's
+Python wrapper; part of its margin over bare stepping comes from there. So the script also
+prints, for twin episodes stepped side by side, what a control step of sub-steps costs both
+ways.
 """
 
 from __future__ import annotations
@@ -32,12 +39,12 @@ import time
 
 import numpy as np
 
-from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S, WheelCommand
+from maple_controller.reference_model import CONTROL_PERIOD_S, MAX_WHEEL_SPEED_M_S, WheelCommand
 from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission, Mission
 from maple_sim.physics.batch import SpaceBatch
 from maple_sim.physics.epuck import body_velocity
-from maple_sim.physics.space import EpisodeSpace
+from maple_sim.physics.space import DEFAULT_SUBSTEPS, EpisodeSpace
 from maple_sim.placement import initial_poses
 from maple_sim.sensors.noise import seed_array
 from maple_sim.sensors.suite import BatchSensing
@@ -117,14 +124,14 @@ class _PhaseTimer:
     """Drives a SpaceBatch as BatchSimulation does, timing the physics and its pymunk part.
 
     Physics is the wheel noise, the velocity write, the sub-steps and the read; pymunk is
-    the sub-steps alone (`EpisodeSpace.advance`, wrapped with a timer).
+    the sub-steps alone, each a bare `Space.step` (in place of `EpisodeSpace.advance`).
     """
 
     def __init__(self, physics: SpaceBatch, episodes: list[EpisodeSpace]) -> None:
         self.physics, self.episodes = physics, episodes
         self.times = {'sensing': 0.0, 'physics': 0.0, 'pymunk': 0.0}
         for episode in episodes:  # time each episode's sub-steps inside SpaceBatch.drive
-            episode.advance = self._timed(episode.advance)  # type: ignore[method-assign]
+            episode.advance = self._timed(bare_stepping(episode))  # type: ignore[method-assign]
 
     def _timed(self, advance: Callable[[], None]) -> Callable[[], None]:
         def timed() -> None:
@@ -138,6 +145,44 @@ class _PhaseTimer:
         speeds = command.wheel_speeds() * sensing.keys.wheel_factors(step)
         self.physics.drive(*body_velocity(speeds, self.physics.pose_arrays()[1]))
         self.times['physics'] += time.process_time() - start
+
+
+def bare_stepping(episode: EpisodeSpace) -> Callable[[], None]:
+    """Return a control step's sub-steps of `episode`, each a `Space.step` call.
+
+    That is how a plain pymunk program steps; `EpisodeSpace.advance` computes the same bits.
+    """
+    space, substeps = episode.space, episode.substeps
+    dt = CONTROL_PERIOD_S / substeps
+
+    def advance() -> None:
+        for _ in range(substeps):
+            space.step(dt)
+    return advance
+
+
+def wrapper_cost(mission: Mission, steps: int) -> tuple[float, float]:
+    """Return the CPU microseconds of one `EpisodeSpace.drive`, with bare and with our sub-steps.
+
+    Twin episodes are stepped side by side, one with `bare_stepping`, one as the simulator
+    steps; their poses must stay equal.
+    """
+    placed = initial_poses(mission, seed_array([1]))
+    twins = [EpisodeSpace(mission.arena, placed.position_m[0], placed.yaw_rad[0])
+             for _ in range(2)]
+    twins[0].advance = bare_stepping(twins[0])  # type: ignore[method-assign]
+    speeds = straight_ahead(1, mission.num_robots).wheel_speeds()[0]
+    seconds = [0.0, 0.0]
+    for _ in range(steps):
+        for index, twin in enumerate(twins):
+            velocity = body_velocity(speeds, twin.pose_arrays()[1])
+            start = time.process_time()
+            twin.drive(*velocity)
+            seconds[index] += time.process_time() - start
+            twin.refresh()  # outside the timing, for both
+    if not twins[0].robot_poses().identical_to(twins[1].robot_poses()):
+        raise SystemExit('EpisodeSpace.advance ended elsewhere than bare Space.step')
+    return 1e6 * seconds[0] / steps, 1e6 * seconds[1] / steps
 
 
 def run_baseline(revision: str, mission: str, steps: int, num_episodes: int
@@ -173,6 +218,10 @@ def main() -> None:
           f'{"sensing s/ep":>13} {"physics s/ep":>13} {"pymunk s/ep":>12} {"beyond pymunk":>14}')
     for num_episodes in args.batch_sizes:
         _print_row(mission, args, num_episodes)
+    plain, ours = wrapper_cost(mission, args.steps)
+    print(f"one episode's control step ({DEFAULT_SUBSTEPS} sub-steps, velocity write and "
+          f'read): {plain:.1f} us with a Space.step per sub-step, {ours:.1f} us as '
+          f'EpisodeSpace.advance runs them (one Space.step, then cpSpaceStep)')
 
 
 def _print_row(mission: Mission, args: argparse.Namespace, num_episodes: int) -> None:

@@ -87,6 +87,29 @@ def test_the_same_inputs_give_the_same_poses_bit_for_bit():
         assert first.tobytes() == second.tobytes()
 
 
+@pytest.mark.parametrize('substeps', [1, 3, 10])
+def test_a_control_step_computes_the_bits_of_one_space_step_per_sub_step(substeps):
+    """`advance` calls Chipmunk's step itself after the first sub-step: the same physics."""
+    mission = load_mission('foraging')
+    poses = initial_poses(mission, [3])
+    ours, plain = (EpisodeSpace(mission.arena, poses.position_m[0], poses.yaw_rad[0],
+                                substeps=substeps) for _ in range(2))
+
+    def plain_advance():
+        for _ in range(substeps):
+            plain.space.step(0.1 / substeps)
+        plain.refresh()
+
+    plain.advance = plain_advance
+    wheels = np.tile([[V, 0.8 * V]], (20, 1))  # a slow curve: many robots meet a wall
+    for _ in range(80):
+        ours.step(wheels)
+        plain.step(wheels)
+        assert ours.robot_poses().identical_to(plain.robot_poses())
+    at_wall = mission.arena.inner_boundary.apothem_m - 1.5 * EPUCK_RADIUS_M
+    assert np.linalg.norm(ours.poses()[0], axis=1).max() > at_wall  # contacts were stepped
+
+
 @pytest.mark.parametrize('substeps', [0, 1.5, True])
 def test_a_bad_substep_count_is_rejected(substeps):
     with pytest.raises(ValueError, match='substeps'):

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 import pymunk
+from pymunk._chipmunk import lib as chipmunk
 import pymunk.batch
 
 from maple_controller.reference_model import CONTROL_PERIOD_S
@@ -140,10 +141,23 @@ class EpisodeSpace:
         self.advance()
 
     def advance(self) -> None:
-        """Run the physics sub-steps of one control step with the velocities as they are."""
+        """Run the physics sub-steps of one control step with the velocities as they are.
+
+        The first sub-step goes through pymunk's `Space.step`, which checks newly added bodies
+        and applies what its callbacks deferred; the others call Chipmunk's `cpSpaceStep`
+        itself, which is all `Space.step` does beyond that. Nothing here adds, removes or
+        calls back during a step, so the result is the same, bit for bit, and the wrapper's
+        Python cost is paid once per control step instead of once per sub-step
+        (`bench/bench_simulation.py` prints what it costs). `pymunk._chipmunk` is pymunk's
+        own binding of Chipmunk, not a public API: pymunk is pinned (7.4.0), and the
+        simulator's golden file (`tests/maple_sim/test_simulation_golden.py`) holds the bits
+        this must keep.
+        """
         dt = CONTROL_PERIOD_S / self.substeps
-        for _ in range(self.substeps):
-            self.space.step(dt)
+        self.space.step(dt)
+        space = self.space._space
+        for _ in range(self.substeps - 1):
+            chipmunk.cpSpaceStep(space, dt)
         self._fresh = False
 
 
@@ -151,8 +165,10 @@ class BodyRecords:
     """The last `pymunk.batch` read of K episode spaces, with each robot's row in it.
 
     Rows come in Chipmunk's order with the static body among them, so they are mapped by
-    body id; the mapping is recomputed only when the ids or their order change. The K reads
-    are joined into one array, so what follows costs a few numpy calls whatever K is.
+    body id; the mapping is recomputed only when the ids or their order change. The K
+    spaces are read into one buffer, one after the other, and written from one array, so
+    what follows costs a few numpy calls whatever K is, and a step's read and write cost
+    one `pymunk.batch` call per space and nothing more per space.
 
     Args:
         spaces: the K Spaces.
@@ -173,12 +189,12 @@ class BodyRecords:
             np.arange(2) + read[_Fields.VELOCITY][0])
         self._velocity_columns[self._angular_at] = read[_Fields.ANGULAR_VELOCITY][0]
         self._spaces, self._robot_ids, self._control_ids = spaces, robot_ids, control_ids
-        self._reads = tuple(pymunk.batch.Buffer() for _ in spaces)
-        self._writes = tuple(pymunk.batch.Buffer() for _ in spaces)
+        self._read = pymunk.batch.Buffer()
+        self._writes: tuple[pymunk.batch.Buffer, ...] = ()
         self._ids = b''
         self._robot_rows = self._control_rows = np.zeros((len(spaces), 0), dtype=np.intp)
-        self._row_starts = np.zeros(len(spaces) + 1, dtype=np.intp)
-        self._floats = self._velocities = np.zeros((0, self._stride))
+        self._floats = np.zeros((0, self._stride))
+        self._velocities = np.zeros((0, write.float_stride))  # the write buffers' storage
         self.position_m = self.yaw_rad = np.zeros((len(spaces), 0))
 
     def read(self) -> None:
@@ -187,15 +203,14 @@ class BodyRecords:
         position_m is (K, N, 2) float64 metres and yaw_rad (K, N) float64 in [-pi, pi), both
         read-only and replaced (never changed) by the next read.
         """
-        for space, buffer in zip(self._spaces, self._reads, strict=True):
-            buffer.clear()
-            pymunk.batch.get_space_bodies(space, _STATE_FIELDS, buffer)
-        ids = b''.join(bytes(buffer.int_buf()) for buffer in self._reads)
+        self._read.clear()
+        for space in self._spaces:  # each read appends to the buffer
+            pymunk.batch.get_space_bodies(space, _STATE_FIELDS, self._read)
+        ids = bytes(self._read.int_buf())
         if ids != self._ids:
-            self._map_rows()
-            self._ids = ids
-        floats = b''.join(bytes(buffer.float_buf()) for buffer in self._reads)
-        self._floats = np.frombuffer(floats, dtype=np.float64).reshape(-1, self._stride)
+            self._map_rows(ids)
+        self._floats = np.frombuffer(bytes(self._read.float_buf()), dtype=np.float64
+                                     ).reshape(-1, self._stride)
         position = self._floats[self._robot_rows, self._position_at:self._position_at + 2]
         yaw = np.remainder(self._floats[self._robot_rows, self._angle_at] + np.pi,
                            2.0 * np.pi) - np.pi
@@ -203,16 +218,29 @@ class BodyRecords:
         yaw.setflags(write=False)
         self.position_m, self.yaw_rad = position, yaw
 
-    def _map_rows(self) -> None:
-        """Find each robot's and each control body's row in the joined read."""
-        robot_rows, control_rows, starts = [], [], [0]
-        for k, buffer in enumerate(self._reads):
-            found = np.frombuffer(bytes(buffer.int_buf()), dtype=np.uintp)
+    def _map_rows(self, ids: bytes) -> None:
+        """Find each robot's and each control body's row in the joined read `ids`.
+
+        Each space is read again alone, to learn which rows are its own; the write buffers
+        are set to point into one array shaped as the joined read.
+        """
+        robot_rows, control_rows, starts, each = [], [], [0], []
+        for k, space in enumerate(self._spaces):
+            alone = pymunk.batch.Buffer()
+            pymunk.batch.get_space_bodies(space, _Fields.BODY_ID, alone)
+            each.append(bytes(alone.int_buf()))
+            found = np.frombuffer(each[-1], dtype=np.uintp)
             robot_rows.append(starts[-1] + _rows_of(found, self._robot_ids[k]))
             control_rows.append(starts[-1] + _rows_of(found, self._control_ids[k]))
             starts.append(starts[-1] + found.size)
+        if b''.join(each) != ids:
+            raise RuntimeError('the bodies of the pymunk Spaces changed while being read')
         self._robot_rows, self._control_rows = np.stack(robot_rows), np.stack(control_rows)
-        self._row_starts = np.array(starts, dtype=np.intp)
+        self._velocities = np.zeros((starts[-1], self._velocities.shape[1]))
+        self._writes = tuple(pymunk.batch.Buffer() for _ in self._spaces)
+        for k, buffer in enumerate(self._writes):
+            buffer.set_float_buf(self._velocities[starts[k]:starts[k + 1]])
+        self._ids = ids
 
     def write_control_velocities(self, linear: NDArray[np.float64],
                                  angular: NDArray[np.float64]) -> None:
@@ -220,12 +248,11 @@ class BodyRecords:
 
         Every other body keeps the velocities of the last read, which must be current.
         """
-        velocities = self._floats[:, self._velocity_columns]  # every body, write layout
+        velocities = self._velocities  # every body, write layout; the buffers point into it
+        np.take(self._floats, self._velocity_columns, axis=1, out=velocities)
         velocities[self._control_rows, self._linear_at:self._linear_at + 2] = linear
         velocities[self._control_rows, self._angular_at] = angular
-        self._velocities = np.ascontiguousarray(velocities)  # the buffers point into it
-        for k, (space, buffer) in enumerate(zip(self._spaces, self._writes, strict=True)):
-            buffer.set_float_buf(self._velocities[self._row_starts[k]:self._row_starts[k + 1]])
+        for space, buffer in zip(self._spaces, self._writes, strict=True):
             pymunk.batch.set_space_bodies(space, _VELOCITY_FIELDS, buffer)
 
 
