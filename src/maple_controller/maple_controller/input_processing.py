@@ -223,9 +223,9 @@ def message_attraction(
     # Without a message the weight is 0 and the bearing +-0 (the readings guarantee it), so
     # the terms there are 0 * cos(+-0) = 0 and 0 * sin(+-0) = the bearing itself.
     x = np.zeros(readings.rab_bearing_rad.shape)
-    np.put(x, received, weight * np.cos(bearing))
+    x.reshape(-1)[received] = weight * np.cos(bearing)  # a view: faster than numpy.put
     y = readings.rab_bearing_rad.copy()
-    np.put(y, received, weight * np.sin(bearing))
+    y.reshape(-1)[received] = weight * np.sin(bearing)
     return x.sum(axis=-1), y.sum(axis=-1)
 
 
