@@ -1,7 +1,7 @@
 """Benchmark BatchSimulation: episodes/s at B = 1, 8, 32, 64, against the previous implementation.
 
 Run: `ros2_ws/enter python bench/bench_simulation.py [--steps 1200] [--mission foraging]
-[--baseline-rev 80509b7] [--batch-sizes 1,8,32,64]`.
+[--baseline-rev 80509b7] [--batch-sizes 1,8,32,64] [--substeps 10]`.
 
 Every robot drives straight ahead (a fixed, trivial command), so the swarm piles up against
 the walls as the episode goes on (the costliest case for the physics). Times are the CPU time
@@ -12,7 +12,9 @@ size after the other:
 1. `BatchSimulation` end to end (reset + steps);
 2. the previous implementation (`maple_sim` as of `--baseline-rev`, extracted with
    `git archive` into a temporary folder and run in a child process) on the same episodes;
-   its final poses must equal ours bit for bit;
+   its final poses must equal ours bit for bit (at the reference's 10 sub-steps only, the
+   previous implementation's fixed count; with `--substeps` another count, this run is
+   skipped);
 3. the same episodes again, stepped phase by phase as `BatchSimulation.step` does, timing
    the sensing, the physics, and within the physics the bare pymunk stepping (the limit
    pymunk sets; issue 3): each sub-step a `Space.step`, as a plain pymunk program steps.
@@ -88,23 +90,24 @@ def poses_digest(poses: RobotPoses) -> str:
     return hashlib.sha256(poses.position_m.tobytes() + poses.yaw_rad.tobytes()).hexdigest()
 
 
-def run_batch(mission: Mission, seeds: list[int], steps: int) -> tuple[float, RobotPoses]:
-    """Return the wall time of a whole batch through BatchSimulation, and its final poses."""
+def run_batch(mission: Mission, seeds: list[int], steps: int, substeps: int
+              ) -> tuple[float, RobotPoses]:
+    """Return the CPU time of a whole batch through BatchSimulation, and its final poses."""
     command = straight_ahead(len(seeds), mission.num_robots)
     start = time.process_time()
-    simulation = BatchSimulation()
+    simulation = BatchSimulation(substeps)
     simulation.reset(mission, seeds)
     for _ in range(steps):
         simulation.step(command)
     return time.process_time() - start, simulation.poses()
 
 
-def run_phases(mission: Mission, seeds: list[int], steps: int
+def run_phases(mission: Mission, seeds: list[int], steps: int, substeps: int
                ) -> tuple[dict[str, float], RobotPoses]:
-    """Return sensing, physics and bare-stepping wall times of the batch, phase by phase."""
+    """Return sensing, physics and bare-stepping CPU times of the batch, phase by phase."""
     checked = seed_array(seeds)
     placed = initial_poses(mission, checked)
-    episodes = [EpisodeSpace(mission.arena, placed.position_m[b], placed.yaw_rad[b])
+    episodes = [EpisodeSpace(mission.arena, placed.position_m[b], placed.yaw_rad[b], substeps)
                 for b in range(len(seeds))]
     physics = SpaceBatch(episodes)
     sensing = BatchSensing((mission,) * len(seeds), checked, mission.num_robots)
@@ -161,14 +164,14 @@ def bare_stepping(episode: EpisodeSpace) -> Callable[[], None]:
     return advance
 
 
-def wrapper_cost(mission: Mission, steps: int) -> tuple[float, float]:
+def wrapper_cost(mission: Mission, steps: int, substeps: int) -> tuple[float, float]:
     """Return the CPU microseconds of one `EpisodeSpace.drive`, with bare and with our sub-steps.
 
     Twin episodes are stepped side by side, one with `bare_stepping`, one as the simulator
     steps; their poses must stay equal.
     """
     placed = initial_poses(mission, seed_array([1]))
-    twins = [EpisodeSpace(mission.arena, placed.position_m[0], placed.yaw_rad[0])
+    twins = [EpisodeSpace(mission.arena, placed.position_m[0], placed.yaw_rad[0], substeps)
              for _ in range(2)]
     twins[0].advance = bare_stepping(twins[0])  # type: ignore[method-assign]
     speeds = straight_ahead(1, mission.num_robots).wheel_speeds()[0]
@@ -209,39 +212,57 @@ def main() -> None:
     parser.add_argument('--baseline-rev', default=BASELINE_REV)
     parser.add_argument('--batch-sizes', default=','.join(map(str, BATCH_SIZES)),
                         type=lambda text: [int(size) for size in text.split(',')])
+    parser.add_argument('--substeps', type=int, default=DEFAULT_SUBSTEPS)
     args = parser.parse_args()
+    if args.substeps < 1:
+        parser.error(f'--substeps must be at least 1, got {args.substeps}')
     mission = load_mission(args.mission)
     print(f'mission {mission.name}, {mission.num_robots} robots, {args.steps} steps, '
-          f'10 physics sub-steps, every robot straight ahead, CPU time; previous = maple_sim at '
-          f'{args.baseline_rev}')
+          f'{args.substeps} physics sub-steps, every robot straight ahead, CPU time; previous = '
+          f'maple_sim at {args.baseline_rev}')
     print(f'{"B":>3} {"ep/s":>7} {"prev ep/s":>10} {"speed-up":>9} {"s/ep":>7} '
           f'{"sensing s/ep":>13} {"physics s/ep":>13} {"pymunk s/ep":>12} {"beyond pymunk":>14}')
     for num_episodes in args.batch_sizes:
         _print_row(mission, args, num_episodes)
-    plain, ours = wrapper_cost(mission, args.steps)
-    print(f"one episode's control step ({DEFAULT_SUBSTEPS} sub-steps, velocity write and "
+    plain, ours = wrapper_cost(mission, args.steps, args.substeps)
+    print(f"one episode's control step ({args.substeps} sub-steps, velocity write and "
           f'read): {plain:.1f} us with a Space.step per sub-step, {ours:.1f} us as '
           f'EpisodeSpace.advance runs them (one Space.step, then cpSpaceStep)')
 
 
 def _print_row(mission: Mission, args: argparse.Namespace, num_episodes: int) -> None:
     seeds = list(range(1, num_episodes + 1))
-    total, final = run_batch(mission, seeds, args.steps)
-    times, mirrored = run_phases(mission, seeds, args.steps)
+    total, final = run_batch(mission, seeds, args.steps, args.substeps)
+    times, mirrored = run_phases(mission, seeds, args.steps, args.substeps)
     if not final.identical_to(mirrored):
         raise SystemExit('the phase-by-phase run diverged from BatchSimulation')
-    baseline = run_baseline(args.baseline_rev, mission.name, args.steps, num_episodes)
-    if baseline is not None and baseline['poses'] != poses_digest(final):
-        raise SystemExit(f'B={num_episodes}: the previous implementation ended elsewhere')
-    previous = (f'{num_episodes / baseline["seconds"]:>10.3f}' if baseline is not None
-                else f'{RECORDED_BASELINE.get(num_episodes, float("nan")):>9.2f}*')
-    speed_up = num_episodes / total / float(previous.rstrip('*'))
+    previous, speed_up = _previous(mission, args, num_episodes, final, total)
     per_episode = {phase: seconds / num_episodes for phase, seconds in times.items()}
     beyond = (total / num_episodes - per_episode['pymunk']) / per_episode['pymunk']
-    print(f'{num_episodes:>3} {num_episodes / total:>7.3f} {previous} {speed_up:>8.2f}x '
+    print(f'{num_episodes:>3} {num_episodes / total:>7.3f} {previous} {speed_up:>9} '
           f'{total / num_episodes:>7.3f} {per_episode["sensing"]:>13.3f} '
           f'{per_episode["physics"]:>13.3f} {per_episode["pymunk"]:>12.3f} '
           f'{100.0 * beyond:>13.0f}%')
+
+
+
+def _previous(mission: Mission, args: argparse.Namespace, num_episodes: int,
+              final: RobotPoses, total: float) -> tuple[str, str]:
+    """Return the previous implementation's episodes/s and our speed-up, as table cells.
+
+    The previous implementation has the reference's 10 sub-steps built in, so at any other
+    count there is nothing to compare with and both cells are '-'.
+    """
+    if args.substeps != DEFAULT_SUBSTEPS:
+        return f'{"-":>10}', '-'
+    baseline = run_baseline(args.baseline_rev, mission.name, args.steps, num_episodes)
+    if baseline is None:
+        rate = RECORDED_BASELINE.get(num_episodes, float('nan'))
+        return f'{rate:>9.2f}*', f'{num_episodes / total / rate:.2f}x'
+    if baseline['poses'] != poses_digest(final):
+        raise SystemExit(f'B={num_episodes}: the previous implementation ended elsewhere')
+    rate = num_episodes / float(baseline['seconds'])
+    return f'{rate:>10.3f}', f'{num_episodes / total / rate:.2f}x'
 
 
 if __name__ == '__main__':
