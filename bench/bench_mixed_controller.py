@@ -1,7 +1,8 @@
 """Benchmark the vectorised controller on a mixed batch against an object-per-node interpreter.
 
 Run: `ros2_ws/enter python bench/bench_mixed_controller.py [--steps 40] [--repeats 3]`
-(`--episodes B` times another batch size; the issue's is 64).
+(`--episodes B` times another batch size; the issue's is 64; `--scaling 1,4,16,64` also
+prints the cost per step of batches of sampled Maple trees of those sizes).
 
 Issue 4, "Numbers": the execution cost per robot-step of a batch of 64 episodes x 20 robots
 mixing Maple trees, Chocolate PFSMs and EvoStick networks, against an interpreter ticking
@@ -224,6 +225,22 @@ def by_kind(software: list[ControlSoftware], sequence: list[SensorReadings],
               f'{identical(fast_out, slow_out)}')
 
 
+def maple_scaling(batch_sizes: Sequence[int], steps: int, repeats: int, seed: int) -> None:
+    """Print the controller's CPU time per step for batches of sampled Maple trees.
+
+    A design race runs small batches (one per worker and race step); this shows how much of
+    a step's cost is fixed, whatever the batch size.
+    """
+    print('sampled Maple trees alone, by batch size (best of the repeats):')
+    for size in batch_sizes:
+        software = sampled_software('maple', size, seed)
+        sequence = synthetic_readings(7, size, NUM_ROBOTS, steps)
+        seeds = list(range(1, size + 1))
+        (seconds,), _ = best_of([partial(vectorised_run, software, seeds, sequence)], repeats)
+        print(f'  B = {size:>3}: {1e6 * seconds / steps:>7.0f} us per step, '
+              f'{1e6 * seconds / (steps * size * NUM_ROBOTS):>6.2f} us per robot-step')
+
+
 def main() -> None:
     """Print the side-by-side costs of both paths."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -231,6 +248,9 @@ def main() -> None:
     parser.add_argument('--repeats', type=int, default=3)
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--episodes', type=int, default=NUM_EPISODES)
+    parser.add_argument('--scaling', metavar='B,B,...', default='',
+                        type=lambda text: [int(size) for size in text.split(',') if size],
+                        help='also time batches of sampled Maple trees of these sizes')
     args = parser.parse_args()
     software = mixed_software(args.episodes, args.seed)
     counts = ', '.join(f'{sum(isinstance(s, kind) for s in software)} {name}'
@@ -241,6 +261,8 @@ def main() -> None:
     print(f'process CPU time, best of {args.repeats} alternating runs of each path')
     whole_batch(software, sequence, args.repeats)
     by_kind(software, sequence, args.repeats)
+    if args.scaling:
+        maple_scaling(args.scaling, args.steps, args.repeats, args.seed)
 
 
 if __name__ == '__main__':
