@@ -26,7 +26,7 @@ export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 # numpy's AVX-512 float64 kernels (sin, cos, exp, log...) differ from glibc by a few ULP
 # (numpy#23523), and an episode turns that into other scores: every process the project
-# starts uses the kernels of an AVX2 machine, so results and tests/maple_sim's golden file
-# do not depend on whether the CPU has AVX-512.
+# starts uses the kernels of an AVX2 machine, so that results and tests/maple_sim's golden
+# file need not depend on whether the CPU has AVX-512 (not yet checked on such a CPU).
 export NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR"
 unset _maple_ws _maple_build_dir _maple_venv

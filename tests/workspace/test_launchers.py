@@ -1,4 +1,5 @@
-"""Every launcher of the project runs its processes with DDS discovery kept on this host."""
+"""Every launcher of the project runs its processes with DDS discovery kept on this host,
+and with numpy off its AVX-512 kernels (the same results on any x86-64 CPU with AVX2)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,14 @@ def environment_seen_through(command: list[str]) -> dict[str, str]:
 def test_enter_exports_localhost_discovery():
     seen = environment_seen_through([str(WORKSPACE / 'enter'), 'env'])
     assert seen['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+
+
+def test_enter_keeps_numpy_off_its_avx512_kernels_without_a_warning():
+    seen = environment_seen_through([str(WORKSPACE / 'enter'), 'env'])
+    disabled = set(seen['NPY_DISABLE_CPU_FEATURES'].split())
+    assert {'X86_V4', 'AVX512_ICL', 'AVX512_SPR'} <= disabled
+    subprocess.run([str(WORKSPACE / 'enter'), 'python', '-W', 'error', '-c', 'import numpy'],
+                   cwd=ROOT, timeout=120, check=True)
 
 
 def test_the_environment_script_exports_localhost_discovery():
