@@ -1,0 +1,66 @@
+"""The design-quality bench (bench/design_quality.py): its cells are checked against the
+methods' minimum budgets, its journal resumes and names a bad line, and its report tests the
+first cell against the second one-sidedly."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+import pytest
+
+from support.repository import ROOT
+
+
+@pytest.fixture(scope='module')
+def bench():
+    sys.path.insert(0, str(ROOT / 'bench'))  # it imports its sibling irace_comparison
+    try:
+        spec = importlib.util.spec_from_file_location('design_quality',
+                                                      ROOT / 'bench' / 'design_quality.py')
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # dataclasses look their module up
+        spec.loader.exec_module(module)
+        yield module
+    finally:
+        sys.path.remove(str(ROOT / 'bench'))
+        for name in ('design_quality', 'irace_comparison', 'bench_race_overhead'):
+            sys.modules.pop(name, None)
+
+
+def designs(bench, method, qualities):
+    return [bench.Design('aggregation', method, 1000, seed, quality, '--bt-config x', 60.0)
+            for seed, quality in enumerate(qualities, start=1)]
+
+
+def test_a_cell_is_a_method_and_a_budget_it_can_run(bench):
+    assert bench.parse_cell('maple:1000', 'aggregation') == bench.Cell('maple', 1000)
+    with pytest.raises(SystemExit, match='1350'):
+        bench.parse_cell('chocolate:1000', 'aggregation')
+    with pytest.raises(SystemExit, match='METHOD:BUDGET'):
+        bench.parse_cell('maple', 'aggregation')
+    with pytest.raises(SystemExit, match='nosuch'):
+        bench.parse_cell('nosuch:1000', 'aggregation')
+
+
+def test_the_journal_gives_back_what_was_appended_and_names_a_bad_line(bench, tmp_path):
+    path = tmp_path / 'designs.jsonl'
+    written = designs(bench, 'maple', [0.5, 0.7])
+    for design in written:
+        bench.append_journal(path, design)
+    assert list(bench.read_journal(path).values()) == written
+    with path.open('a') as journal:
+        journal.write('{"mission": "aggregation"}\n')
+    with pytest.raises(SystemExit, match=r'designs\.jsonl:3'):
+        bench.read_journal(path)
+
+
+def test_the_report_tests_whether_the_first_cell_designs_better(bench):
+    better = {bench.Cell('maple', 1000): designs(bench, 'maple', [0.8, 0.9, 0.85, 0.95, 0.7]),
+              bench.Cell('chocolate', 1350): designs(bench, 'chocolate',
+                                                     [0.3, 0.4, 0.35, 0.5, 0.45])}
+    text = bench.report('aggregation', better, '1-5', 50)
+    assert 'maple designs better' in text
+    assert '| maple at 1000 | 5 | 0.85 | 0.8 | 0.9 | 1.0 |' in text
+    worse = dict(zip(better, reversed(better.values()), strict=True))
+    assert 'not told apart' in bench.report('aggregation', worse, '1-5', 50)
