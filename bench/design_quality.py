@@ -8,7 +8,8 @@ A cell is a method and a budget. Each design of a cell is the design run `race` 
 race, same sub-steps, same lookahead), with design seed k. Every best is post-evaluated on the
 same fresh seeds at the reference's sub-steps (common random numbers, as `race --post-eval`), and
 its quality is the mean score. The table gives each cell's median and quartiles over its designs
-and a one-sided Wilcoxon rank-sum test of "the first cell designs better than the second".
+and a one-sided Wilcoxon rank-sum test of "the first cell designs better than the second"
+(and the reverse test).
 
 Designs run seed by seed, alternating the cells, so a stopped comparison is balanced. With
 `--journal`, every finished design is appended to the file (one JSON line) and a design the file
@@ -133,7 +134,10 @@ def report(mission: str, designs: dict[Cell, list[Design]], seeds: str, post_eva
     ours = [d.quality for d in first_designs]
     other = [d.quality for d in second_designs]
     p_value = float(ranksums(ours, other, alternative='greater').pvalue)
+    p_reverse = float(ranksums(ours, other, alternative='less').pvalue)
     verdict = (f'{first.method} designs better' if p_value < SIGNIFICANCE
+               else 'not told apart at 95 %')
+    reverse = (f'{second.method} designs better' if p_reverse < SIGNIFICANCE
                else 'not told apart at 95 %')
     lines = [f'Design quality on {mission} (design seeds {seeds}; quality = mean score of a '
              f"design's best on {post_eval} fresh seeds, the same for every design). p: "
@@ -146,8 +150,9 @@ def report(mission: str, designs: dict[Cell, list[Design]], seeds: str, post_eva
         minutes = np.mean([d.seconds for d in cell_designs]) / 60
         lines.append(f'| {cell} | {len(qualities)} | {median:.4g} | {q1:.4g} | {q3:.4g} | '
                      f'{minutes:.1f} |')
-    lines += ['', f'p = {p_value:.3f}: {verdict}.', '', 'Quality of each design, by design seed:',
-              '']
+    lines += ['', f'p = {p_value:.3f}: {verdict}. The reverse test ("{second} designs better '
+              f'than {first}"): p = {p_reverse:.3f}, {reverse}.', '',
+              'Quality of each design, by design seed:', '']
     lines += [f'- {cell}: {", ".join(f"{d.quality:.4g}" for d in cell_designs)}'
               for cell, cell_designs in designs.items()]
     return '\n'.join(lines) + '\n'

@@ -63,4 +63,6 @@ def test_the_report_tests_whether_the_first_cell_designs_better(bench):
     assert 'maple designs better' in text
     assert '| maple at 1000 | 5 | 0.85 | 0.8 | 0.9 | 1.0 |' in text
     worse = dict(zip(better, reversed(better.values()), strict=True))
-    assert 'not told apart' in bench.report('aggregation', worse, '1-5', 50)
+    text = bench.report('aggregation', worse, '1-5', 50)
+    assert 'not told apart at 95 %. The reverse test' in text
+    assert 'chocolate designs better.' in text
