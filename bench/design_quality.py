@@ -55,14 +55,15 @@ class Design:
     method: str
     budget: int
     seed: int
+    post_eval: int
     quality: float
     best: str
     seconds: float
 
     @property
-    def key(self) -> tuple[str, str, int, int]:
-        """What identifies the design in a journal."""
-        return self.mission, self.method, self.budget, self.seed
+    def key(self) -> tuple[str, str, int, int, int]:
+        """What identifies the design in a journal (its quality depends on the post-eval count)."""
+        return self.mission, self.method, self.budget, self.seed, self.post_eval
 
 
 def parse_cell(text: str, mission: str) -> Cell:
@@ -83,7 +84,7 @@ def parse_cell(text: str, mission: str) -> Cell:
     return Cell(method, int(budget))
 
 
-def read_journal(path: Path | None) -> dict[tuple[str, str, int, int], Design]:
+def read_journal(path: Path | None) -> dict[tuple[str, str, int, int, int], Design]:
     """Return the designs a journal holds (none without one)."""
     if path is None or not path.exists():
         return {}
@@ -116,10 +117,10 @@ def run_designs(mission: str, cells: Sequence[Cell], seeds: Sequence[int], pool:
     designs: dict[Cell, list[Design]] = {cell: [] for cell in cells}
     for seed in seeds:
         for cell in cells:
-            design = done.get((mission, cell.method, cell.budget, seed))
+            design = done.get((mission, cell.method, cell.budget, seed, post_eval))
             if design is None:
                 best, seconds = problems[cell].ours(cell.budget, seed)
-                design = Design(mission, cell.method, cell.budget, seed,
+                design = Design(mission, cell.method, cell.budget, seed, post_eval,
                                 problems[cell].quality(best), best, seconds)
                 append_journal(journal, design)
             designs[cell].append(design)

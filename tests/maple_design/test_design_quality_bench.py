@@ -29,7 +29,7 @@ def bench():
 
 
 def designs(bench, method, qualities):
-    return [bench.Design('aggregation', method, 1000, seed, quality, '--bt-config x', 60.0)
+    return [bench.Design('aggregation', method, 1000, seed, 50, quality, '--bt-config x', 60.0)
             for seed, quality in enumerate(qualities, start=1)]
 
 
