@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
-import json
+from dataclasses import dataclass
 from pathlib import Path
 import sys
 
 from irace_comparison import MissionProblem, SIGNIFICANCE
+from jsonl_journal import append_record, read_records
 import numpy as np
 from scipy.stats import ranksums
 
@@ -86,25 +86,12 @@ def parse_cell(text: str, mission: str) -> Cell:
 
 def read_journal(path: Path | None) -> dict[tuple[str, str, int, int, int], Design]:
     """Return the designs a journal holds (none without one)."""
-    if path is None or not path.exists():
-        return {}
-    designs = {}
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            design = Design(**json.loads(line))
-        except (TypeError, ValueError) as error:
-            raise SystemExit(f'design_quality: {path}:{number}: not a design: {error}') from None
-        designs[design.key] = design
-    return designs
+    return read_records(path, Design, lambda design: design.key, 'design_quality', 'a design')
 
 
 def append_journal(path: Path | None, design: Design) -> None:
     """Append a finished design to the journal (nothing without one)."""
-    if path is not None:
-        with path.open('a') as journal:
-            journal.write(json.dumps(asdict(design)) + '\n')
+    append_record(path, design)
 
 
 def run_designs(mission: str, cells: Sequence[Cell], seeds: Sequence[int], pool: LocalBackend,
@@ -129,6 +116,13 @@ def run_designs(mission: str, cells: Sequence[Cell], seeds: Sequence[int], pool:
     return designs
 
 
+def _verdict(p_value: float, better: Cell) -> str:
+    """What a one-sided test of "`better` designs better" concludes at 95 %."""
+    if p_value < SIGNIFICANCE:
+        return f'{better.method} designs better'
+    return 'not told apart at 95 %'
+
+
 def report(mission: str, designs: dict[Cell, list[Design]], seeds: str, post_eval: int) -> str:
     """The Markdown table: each cell's median and quartiles, and the one-sided test."""
     (first, first_designs), (second, second_designs) = designs.items()
@@ -136,10 +130,7 @@ def report(mission: str, designs: dict[Cell, list[Design]], seeds: str, post_eva
     other = [d.quality for d in second_designs]
     p_value = float(ranksums(ours, other, alternative='greater').pvalue)
     p_reverse = float(ranksums(ours, other, alternative='less').pvalue)
-    verdict = (f'{first.method} designs better' if p_value < SIGNIFICANCE
-               else 'not told apart at 95 %')
-    reverse = (f'{second.method} designs better' if p_reverse < SIGNIFICANCE
-               else 'not told apart at 95 %')
+    verdict, reverse = _verdict(p_value, first), _verdict(p_reverse, second)
     lines = [f'Design quality on {mission} (design seeds {seeds}; quality = mean score of a '
              f"design's best on {post_eval} fresh seeds, the same for every design). p: "
              f'one-sided Wilcoxon rank-sum test of "{first} designs better than {second}".', '',

@@ -33,7 +33,6 @@ import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 import hashlib
-import json
 from pathlib import Path
 import shutil
 import socket
@@ -43,6 +42,7 @@ import tempfile
 import time
 
 from bench_race_overhead import timed_design
+from jsonl_journal import append_record, read_records
 import numpy as np
 from scipy.stats import ranksums
 
@@ -252,26 +252,13 @@ class DesignPair:
 
 def read_journal(path: Path | None) -> dict[tuple[str, int, int], DesignPair]:
     """Return the design pairs a journal holds (none without one, or before its first line)."""
-    if path is None or not path.exists():
-        return {}
-    pairs = {}
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            pair = DesignPair(**json.loads(line))
-        except (TypeError, ValueError) as error:
-            raise SystemExit(f'irace_comparison: {path}:{number}: not a design pair: '
-                             f'{error}') from None
-        pairs[pair.key] = pair
-    return pairs
+    return read_records(path, DesignPair, lambda pair: pair.key, 'irace_comparison',
+                        'a design pair')
 
 
 def append_journal(path: Path | None, pair: DesignPair) -> None:
     """Append a finished pair to the journal (nothing without one)."""
-    if path is not None:
-        with path.open('a') as journal:
-            journal.write(json.dumps(pair.__dict__) + '\n')
+    append_record(path, pair)
 
 
 def time_ratio(pairs: Sequence[DesignPair]) -> str:
