@@ -19,6 +19,7 @@ from maple_controller.modules.catalogue import CatalogueError
 from maple_controller.randomness import SeedError
 from maple_controller.reference_model import SensorReadings
 from maple_controller.software.automode_string import parse_software
+from support.readings import synthetic_readings
 from support.repository import ROOT
 from support.software import any_maple_trees, general_trees, neural_networks, state_machines
 
@@ -28,27 +29,6 @@ BT_EXAMPLE = ('--nroot 3 --nchildroot 1 --n0 0 --nchild0 2 --n00 6 --c00 5 --p00
               '--n01 5 --a01 1 --p01 0')
 V = 0.12
 FIELDS = ('proximity', 'light', 'ground', 'rab_received', 'rab_range_cm', 'rab_bearing_rad')
-
-
-def synthetic_readings(seed, num_episodes, num_robots, steps):
-    """Readings that exercise every module: obstacles, light, floors that change in runs of a
-    few steps (so the ground majority flips), and messages from the other robots."""
-    rng = np.random.default_rng(seed)
-    shape = (num_episodes, num_robots)
-    floor = rng.choice([0.0, 0.498, 1.0], size=shape)
-    sequence = []
-    for _ in range(steps):
-        change = rng.random(shape) < 0.15
-        floor = np.where(change, rng.choice([0.0, 0.498, 1.0], size=shape), floor)
-        ground = np.clip(floor[..., None] + rng.uniform(-0.05, 0.05, (*shape, 3)), 0.0, 1.0)
-        proximity = np.where(rng.random((*shape, 8)) < 0.2, rng.random((*shape, 8)), 0.0)
-        light = np.where(rng.random((*shape, 8)) < 0.4, rng.random((*shape, 8)), 0.0)
-        received = rng.random((*shape, num_robots)) < 0.3
-        sequence.append(SensorReadings(
-            proximity=proximity, light=light, ground=ground, rab_received=received,
-            rab_range_cm=np.where(received, rng.uniform(-7.0, 63.0, received.shape), 0.0),
-            rab_bearing_rad=np.where(received, rng.uniform(-3.1, 3.1, received.shape), 0.0)))
-    return sequence
 
 
 def robot_slice(readings, episode, robot):

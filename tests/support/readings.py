@@ -57,4 +57,27 @@ def quiet_readings(episodes: int, robots: int) -> SensorReadings:
         rab_range_cm=np.zeros((*batch, robots)), rab_bearing_rad=np.zeros((*batch, robots)))
 
 
-__all__ = ['AXLE_LENGTH_M', 'quiet_readings', 'sensor_readings', 'wheel_commands']
+def synthetic_readings(seed: int, num_episodes: int, num_robots: int,
+                       steps: int) -> list[SensorReadings]:
+    """Readings that exercise every module: obstacles, light, floors that change in runs of a
+    few steps (so the ground majority flips), and messages from the other robots."""
+    rng = np.random.default_rng(seed)
+    shape = (num_episodes, num_robots)
+    floor = rng.choice([0.0, 0.498, 1.0], size=shape)
+    sequence = []
+    for _ in range(steps):
+        change = rng.random(shape) < 0.15
+        floor = np.where(change, rng.choice([0.0, 0.498, 1.0], size=shape), floor)
+        ground = np.clip(floor[..., None] + rng.uniform(-0.05, 0.05, (*shape, 3)), 0.0, 1.0)
+        proximity = np.where(rng.random((*shape, 8)) < 0.2, rng.random((*shape, 8)), 0.0)
+        light = np.where(rng.random((*shape, 8)) < 0.4, rng.random((*shape, 8)), 0.0)
+        received = rng.random((*shape, num_robots)) < 0.3
+        sequence.append(SensorReadings(
+            proximity=proximity, light=light, ground=ground, rab_received=received,
+            rab_range_cm=np.where(received, rng.uniform(-7.0, 63.0, received.shape), 0.0),
+            rab_bearing_rad=np.where(received, rng.uniform(-3.1, 3.1, received.shape), 0.0)))
+    return sequence
+
+
+__all__ = ['AXLE_LENGTH_M', 'quiet_readings', 'sensor_readings', 'synthetic_readings',
+           'wheel_commands']

@@ -26,6 +26,9 @@ from maple_controller.software.behavior_tree import (
     Node,
     node_type,
     NodeType,
+    TreeArchitecture,
+    TreeError,
+    validate,
 )
 from maple_controller.software.neural_network import NeuralNetwork, NUM_INPUTS, NUM_OUTPUTS
 from maple_controller.software.parameters import ParameterValues, SoftwareError
@@ -188,7 +191,47 @@ class CompiledNetworks:
         return int(self.biases.shape[0])
 
 
-CompiledSoftware = CompiledTrees | CompiledStateMachines | CompiledNetworks
+@dataclass(frozen=True, eq=False)
+class CompiledMapleTrees:
+    """A batch of trees of Maple's own structure (`TreeArchitecture.MAPLE`) as branch tables.
+
+    Every tree is a sequence* root over 1-4 selector branches of (condition, action), so
+    a branch is a row: K is the batch's largest branch count, and column K is a sink that
+    no branch occupies (a robot whose root succeeds drives no branch: it reads the sink).
+    Node indices are those of `flatten_tree` (preorder), which key the conditions' draws
+    as in `CompiledTrees`.
+
+    Attributes:
+        num_branches: (B,) int64, the root's children.
+        condition: (B, K) int64 condition code of each branch (`NO_MODULE` for padding).
+        condition_node: (B, K) int64 preorder index of each branch's condition leaf.
+        p: (B, K) float64, the parameter p of each branch's condition.
+        w: (B, K) float64, its parameter w.
+        behaviour: (B, K + 1) int64 behaviour code of each branch's action (`NO_MODULE`
+            for padding and the sink).
+        parameter: (B, K + 1) float64 its behaviour parameter, 0 for padding and the sink.
+    """
+
+    num_branches: IntArray
+    condition: IntArray
+    condition_node: IntArray
+    p: FloatArray
+    w: FloatArray
+    behaviour: IntArray
+    parameter: FloatArray
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+        return int(self.num_branches.shape[0])
+
+    @property
+    def sink(self) -> int:
+        """K, the column of the branch tables no branch occupies."""
+        return int(self.condition.shape[1])
+
+
+CompiledSoftware = CompiledTrees | CompiledMapleTrees | CompiledStateMachines | CompiledNetworks
 
 
 def _parameter(values: ParameterValues, name: str) -> float:
@@ -360,6 +403,53 @@ def compile_networks(networks: Sequence[NeuralNetwork]) -> CompiledNetworks:
     return CompiledNetworks(
         input_weights=_frozen(weights.reshape(len(networks), NUM_OUTPUTS, NUM_INPUTS)),
         biases=_frozen(biases.reshape(len(networks), NUM_OUTPUTS)))
+
+
+def has_maple_structure(tree: BehaviourTree) -> bool:
+    """Return True when `tree` has Maple's own structure (`TreeArchitecture.MAPLE`)."""
+    try:
+        validate(tree, TreeArchitecture.MAPLE)
+    except TreeError:
+        return False
+    return True
+
+
+def compile_maple_trees(trees: Sequence[BehaviourTree]) -> CompiledMapleTrees:
+    """Compile trees of Maple's own structure, one per episode, into branch tables.
+
+    Args:
+        trees: B trees for which `has_maple_structure` holds.
+
+    Returns:
+        The batch's `CompiledMapleTrees`.
+
+    Raises:
+        CompileError: naming the first tree that does not have Maple's structure.
+    """
+    for episode, tree in enumerate(trees):
+        if not has_maple_structure(tree):
+            raise CompileError(f"software[{episode}]: expected a tree of Maple's structure")
+    flats = [flatten_tree(tree) for tree in trees]
+    width = max(len(flat[0].children) for flat in flats)
+    shape = (len(flats), width)
+    tables: dict[str, NDArray] = {
+        'num_branches': np.array([len(flat[0].children) for flat in flats], dtype=np.int64),
+        'condition': np.full(shape, NO_MODULE, dtype=np.int64),
+        'condition_node': np.zeros(shape, dtype=np.int64),
+        'p': np.zeros(shape), 'w': np.zeros(shape),
+        'behaviour': np.full((len(flats), width + 1), NO_MODULE, dtype=np.int64),
+        'parameter': np.zeros((len(flats), width + 1)),
+    }
+    for episode, flat in enumerate(flats):
+        for branch, selector in enumerate(flat[0].children):
+            condition, action = flat[selector].children
+            slot = (episode, branch)
+            tables['condition'][slot], _, tables['p'][slot], tables['w'][slot], _ = (
+                _leaf_row(flat[condition].node))
+            tables['condition_node'][slot] = condition
+            tables['behaviour'][slot], tables['parameter'][slot], *_ = (
+                _leaf_row(flat[action].node))
+    return CompiledMapleTrees(**{name: _frozen(table) for name, table in tables.items()})
 
 
 _COMPILERS = ((BehaviourTree, compile_trees), (StateMachine, compile_state_machines),

@@ -21,11 +21,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from maple_controller.execution.compiled import (
+    compile_maple_trees,
     compile_software,
+    CompiledMapleTrees,
     CompiledNetworks,
     CompiledSoftware,
     CompiledStateMachines,
     CompiledTrees,
+    has_maple_structure,
     IntArray,
 )
 from maple_controller.execution.fsm_executor import (
@@ -33,6 +36,13 @@ from maple_controller.execution.fsm_executor import (
     MACHINE_STREAMS,
     MachineState,
     plan_step,
+)
+from maple_controller.execution.maple_tree_executor import (
+    finish_maple_tick,
+    initial_maple_tree_state,
+    MAPLE_TREE_STREAMS,
+    MapleTreeState,
+    plan_maple_tick,
 )
 from maple_controller.execution.network_executor import RawSensors, step_networks
 from maple_controller.execution.tree_executor import (
@@ -64,7 +74,7 @@ from maple_controller.software.neural_network import NeuralNetwork
 from maple_controller.software.state_machine import StateMachine
 from maple_controller.validation import FloatArray
 
-ExecutorState = TreeState | MachineState | None
+ExecutorState = TreeState | MapleTreeState | MachineState | None
 
 
 class ControllerError(ValueError):
@@ -126,6 +136,13 @@ def _tree_plan(compiled: CompiledTrees, readings: RawSensors, inputs: ModuleInpu
     return StepPlan(call, lambda output: (_ran(output).wheel_speeds_m_s, new_state))
 
 
+def _maple_tree_plan(compiled: CompiledMapleTrees, readings: RawSensors, inputs: ModuleInputs,
+                     state: MapleTreeState, draws: StepDraws, profile: ModuleProfile) -> StepPlan:
+    call, driver = plan_maple_tick(compiled, inputs, state, draws, profile)
+    return StepPlan(call, lambda output: (
+        _ran(output).wheel_speeds_m_s, finish_maple_tick(compiled, state, driver, _ran(output))))
+
+
 def _machine_plan(compiled: CompiledStateMachines, readings: RawSensors,
                   inputs: ModuleInputs, state: MachineState, draws: StepDraws,
                   profile: ModuleProfile) -> StepPlan:
@@ -145,6 +162,8 @@ def _executor(compiled: CompiledSoftware) -> _Executor:
         return _Executor(lambda _compiled, _robots: None, _network_plan, ())
     if isinstance(compiled, CompiledStateMachines):
         return _Executor(initial_machine_state, _machine_plan, MACHINE_STREAMS)
+    if isinstance(compiled, CompiledMapleTrees):
+        return _Executor(initial_maple_tree_state, _maple_tree_plan, MAPLE_TREE_STREAMS)
     return _Executor(initial_tree_state, _tree_plan, TREE_STREAMS)
 
 
@@ -209,6 +228,11 @@ class BatchController:
     def profile(self) -> ModuleProfile:
         """The module profile."""
         return self._profile
+
+    @property
+    def compiled(self) -> CompiledSoftware:
+        """The compiled batch the controller runs."""
+        return self._compiled
 
     @property
     def reads_sensors(self) -> bool:
@@ -374,13 +398,23 @@ class MixedController:
         return split_output(output, [len(episodes) for episodes, _ in calls])
 
 
+def _compile(batch: list[ControlSoftware]) -> CompiledSoftware:
+    """Compile one kind's batch; trees all of Maple's own structure get its short tick."""
+    trees = [item for item in batch if isinstance(item, BehaviourTree)]
+    if trees and len(trees) == len(batch) and all(map(has_maple_structure, trees)):
+        return compile_maple_trees(trees)
+    return compile_software(batch)
+
+
 def make_controller(software: Sequence[ControlSoftware], profile_name: str = DEFAULT_PROFILE_NAME,
                     *, num_robots: int) -> BatchController | MixedController:
     """Return a controller running `software[b]` on every robot of episode b.
 
     Args:
         software: B control software (trees, PFSMs or networks), one per episode. A batch
-            of one kind runs as one `BatchController`, a mixed batch as a `MixedController`.
+            of one kind runs as one `BatchController`, a mixed batch as a `MixedController`;
+            trees all of Maple's own structure run `maple_tree_executor`'s short tick,
+            other trees the general one of `tree_executor` (both give the same commands).
         profile_name: the module profile, `automode` (default) or `automode-bt-2018`.
         num_robots: N, the robots per episode (1 for a node hosting one robot).
 
@@ -397,10 +431,10 @@ def make_controller(software: Sequence[ControlSoftware], profile_name: str = DEF
     kinds = [type(item) for item in batch]
     known = all(isinstance(item, (BehaviourTree, StateMachine, NeuralNetwork)) for item in batch)
     if len(set(kinds)) <= 1 or not known:
-        return BatchController(compile_software(batch), profile, num_robots)
+        return BatchController(_compile(batch), profile, num_robots)
     groups = []
     for kind in dict.fromkeys(kinds):
         episodes = np.array([b for b, k in enumerate(kinds) if k is kind], dtype=np.int64)
-        compiled = compile_software([batch[b] for b in episodes])
+        compiled = _compile([batch[b] for b in episodes])
         groups.append((episodes, BatchController(compiled, profile, num_robots)))
     return MixedController(groups, len(batch), num_robots)

@@ -1,0 +1,141 @@
+"""Vectorised tick of trees of Maple's own structure over (B, N) robots (facts a.3).
+
+Maple's trees (`TreeArchitecture.MAPLE`: a sequence* root over 1-4 selectors of (condition,
+action), actions that never succeed) allow a tick far shorter than the general one of
+`tree_executor`, with the same result bit for bit:
+
+- the root resumes at the branch it remembers, m; a branch whose condition fires
+  returns SUCCESS and the root moves on; the first branch k >= m whose condition does not
+  fire ticks its action, which returns RUNNING: the root returns RUNNING and remembers k;
+- if every branch from m on succeeds, the root returns SUCCESS, forgets (m = 0), and the
+  robot stops for the step (no action ticked: it drives the sink column).
+
+So one tick ticks at most one action, the driver, whose behaviour gives the wheels and is
+the only behaviour whose state may change. Every condition of the batch is evaluated for
+every robot in one table-driven pass, with the draw keyed by its node index (preorder) as
+in `tree_executor`, so a condition's outcome does not depend on whether it is ticked.
+
+Branch-by-robot arrays are shaped (B, K + 1, N): episode, branch (the last column the sink
+of `CompiledMapleTrees`), robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from maple_controller.execution.compiled import CompiledMapleTrees, IntArray
+from maple_controller.input_processing import ModuleInputs
+from maple_controller.modules.behaviours import (
+    BehaviourCall,
+    BehaviourOutput,
+    BehaviourState,
+    initial_behaviour_state,
+)
+from maple_controller.modules.catalogue import ModuleProfile
+from maple_controller.modules.conditions import condition_probability
+from maple_controller.randomness import StepDraws, Stream, uniform_from_step_keys
+from maple_controller.validation import BoolArray
+
+MAPLE_TREE_STREAMS = (Stream.CONDITION_PROBABILITY, Stream.EXPLORATION_TURN_STEPS)
+"""The streams a tick draws on (Maple's actions never succeed: no success draws)."""
+
+_CONDITION_STREAM, _TURN_STREAM = MAPLE_TREE_STREAMS
+
+
+@dataclass(frozen=True, eq=False)
+class MapleTreeState:
+    """What the Maple trees of a batch remember between ticks.
+
+    Attributes:
+        memory: (B, N) int64, the branch each robot's root resumes from.
+        behaviour: (B, K + 1, N) behaviour state of each branch's action (the sink column's
+            is meaningless).
+    """
+
+    memory: IntArray
+    behaviour: BehaviourState
+
+
+def initial_maple_tree_state(trees: CompiledMapleTrees, num_robots: int) -> MapleTreeState:
+    """Return the state at the start of an episode: no memory, behaviours as after Init().
+
+    Args:
+        trees: the compiled batch.
+        num_robots: N.
+
+    Returns:
+        A `MapleTreeState`.
+    """
+    shape = (trees.num_episodes, num_robots)
+    return MapleTreeState(np.zeros(shape, dtype=np.int64),
+                          initial_behaviour_state((shape[0], trees.sink + 1, shape[1])))
+
+
+def fired_conditions(trees: CompiledMapleTrees, inputs: ModuleInputs, draws: StepDraws,
+                     profile: ModuleProfile) -> BoolArray:
+    """Return (B, K, N) whether each branch's condition fires for each robot this step.
+
+    Args:
+        trees: the compiled batch.
+        inputs: (B, N) module inputs of this step.
+        draws: this step's draws on `MAPLE_TREE_STREAMS`.
+        profile: the module profile.
+    """
+    probability = condition_probability(
+        trees.condition[:, :, None], inputs.take((slice(None), None)), trees.p[:, :, None],
+        trees.w[:, :, None], profile)
+    draw = uniform_from_step_keys(draws.keys_of(_CONDITION_STREAM)[:, None, :],
+                                  trees.condition_node[:, :, None])
+    return draw < probability
+
+
+def driving_branch(trees: CompiledMapleTrees, memory: IntArray, fired: BoolArray) -> IntArray:
+    """Return (B, N) the branch whose action each robot ticks, or the sink if its root succeeds.
+
+    Args:
+        trees: the compiled batch.
+        memory: (B, N) int64, the branch each root resumes from.
+        fired: (B, K, N) bool, from `fired_conditions`.
+    """
+    branches = np.arange(trees.sink)[None, :, None]
+    stops = ((branches >= memory[:, None, :]) & (branches < trees.num_branches[:, None, None])
+             & ~fired)
+    return np.where(stops.any(axis=1), stops.argmax(axis=1), trees.sink)
+
+
+def plan_maple_tick(trees: CompiledMapleTrees, inputs: ModuleInputs, state: MapleTreeState,
+                    draws: StepDraws, profile: ModuleProfile
+                    ) -> tuple[BehaviourCall, IntArray]:
+    """Return a tick up to its driver's behaviour: the (B, N) call, and the driving branch.
+
+    The wheels are the call's output (`run_behaviour_call`); `finish_maple_tick` turns that
+    output and the driving branch into the new state.
+    """
+    driver = driving_branch(trees, state.memory, fired_conditions(trees, inputs, draws, profile))
+    episodes = np.arange(trees.num_episodes)[:, None]
+    robots = np.arange(driver.shape[1])
+    call = BehaviourCall(trees.behaviour[episodes, driver], trees.parameter[episodes, driver],
+                         state.behaviour.take((episodes, driver, robots)),
+                         draws.keys_of(_TURN_STREAM))
+    return call, driver
+
+
+def finish_maple_tick(trees: CompiledMapleTrees, state: MapleTreeState, driver: IntArray,
+                      output: BehaviourOutput) -> MapleTreeState:
+    """Return the state after a tick: the root remembers its driver, which keeps its new state.
+
+    Args:
+        trees: the compiled batch.
+        state: the state before the tick.
+        driver: (B, N) int64, from `plan_maple_tick`.
+        output: the driver's behaviour output (its state for the next tick).
+    """
+    index = (np.arange(trees.num_episodes)[:, None], driver, np.arange(driver.shape[1]))
+    turn_steps_left = state.behaviour.turn_steps_left.copy()
+    turn_left = state.behaviour.turn_left.copy()
+    turn_steps_left[index] = output.state.turn_steps_left
+    turn_left[index] = output.state.turn_left
+    memory = np.where(driver == trees.sink, 0, driver)
+    return MapleTreeState(memory, BehaviourState(turn_steps_left, turn_left))
