@@ -8,12 +8,14 @@ returns; nothing is hidden. Everything is vectorised over (B, N).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from maple_controller.polar import to_polar, vector_sum
-from maple_controller.reference_model import LABEL_ANGLES_RAD, NUM_GROUND, SensorReadings
+from maple_controller.reference_model import LABEL_ANGLES_RAD, NUM_GROUND
+from maple_controller.summation import numpy_order_sum
 from maple_controller.validation import BoolArray, FloatArray, ReadingsError
 
 IntArray = NDArray[np.int64]
@@ -40,6 +42,50 @@ _EMPTY_GROUND_SAMPLE = FLOOR_GRAY  # a slot not yet filled counts as neither bla
 RAB_TIME_LIFE_STEPS = 10
 RAB_BUFFER_STEPS = RAB_TIME_LIFE_STEPS + 1
 """A message stays in the buffer while its step >= now - 10: the last 11 steps, this one too."""
+
+
+class RawReadings(Protocol):
+    """What the input processing reads of one step's readings, for (B, N) robots.
+
+    A `SensorReadings` (validated), or the same arrays in another episode order (a
+    `MixedController` groups its episodes by kind).
+    """
+
+    @property
+    def proximity(self) -> FloatArray:
+        """(B, N, 8) float64."""
+
+    @property
+    def light(self) -> FloatArray:
+        """(B, N, 8) float64."""
+
+    @property
+    def ground(self) -> FloatArray:
+        """(B, N, 3) float64."""
+
+    @property
+    def rab_received(self) -> BoolArray:
+        """(B, N, S) bool."""
+
+    @property
+    def rab_range_cm(self) -> FloatArray:
+        """(B, N, S) float64."""
+
+    @property
+    def rab_bearing_rad(self) -> FloatArray:
+        """(B, N, S) float64."""
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+
+    @property
+    def num_robots(self) -> int:
+        """N."""
+
+    @property
+    def num_senders(self) -> int:
+        """S."""
 
 
 def _freeze(*arrays: NDArray) -> None:
@@ -76,8 +122,11 @@ class ModuleInputs:
 
     def take(self, index: ArrayLike | tuple[ArrayLike, ...]) -> ModuleInputs:
         """Return the inputs of the robots selected by a numpy index (mask or integer arrays)."""
-        return ModuleInputs(**{
-            field.name: getattr(self, field.name)[index] for field in fields(self)})
+        return ModuleInputs(*(getattr(self, name)[index] for name in MODULE_INPUT_FIELDS))
+
+
+MODULE_INPUT_FIELDS = tuple(field.name for field in fields(ModuleInputs))
+"""The fields of `ModuleInputs`, in order."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,14 +136,13 @@ class InputState:
     Attributes:
         ground_history: (B, N, 15) float64, the last 5 steps of the 3 ground readings,
             oldest first; slots not yet filled hold 0.5 (neither black nor white).
-        rab_history_x: (B, N, 11) float64, per buffered step (oldest first) the forward
-            component of that step's messages' attraction for alpha = 1.
-        rab_history_y: (B, N, 11) float64, the leftward component.
+        rab_history: (11, 2, B, N) float64, per buffered step (oldest first) the forward
+            and leftward components of that step's messages' attraction for alpha = 1
+            (step-major, so that the buffer's sum adds whole (2, B, N) slices).
     """
 
     ground_history: FloatArray
-    rab_history_x: FloatArray
-    rab_history_y: FloatArray
+    rab_history: FloatArray
 
 
 def initial_input_state(num_episodes: int, num_robots: int) -> InputState:
@@ -109,10 +157,9 @@ def initial_input_state(num_episodes: int, num_robots: int) -> InputState:
     """
     batch = (num_episodes, num_robots)
     ground = np.full((*batch, GROUND_HISTORY_STEPS * NUM_GROUND), _EMPTY_GROUND_SAMPLE)
-    rab_x = np.zeros((*batch, RAB_BUFFER_STEPS))
-    rab_y = np.zeros((*batch, RAB_BUFFER_STEPS))
-    _freeze(ground, rab_x, rab_y)
-    return InputState(ground_history=ground, rab_history_x=rab_x, rab_history_y=rab_y)
+    rab = np.zeros((RAB_BUFFER_STEPS, 2, *batch))
+    _freeze(ground, rab)
+    return InputState(ground_history=ground, rab_history=rab)
 
 
 def _count(flags: BoolArray) -> FloatArray:
@@ -184,7 +231,7 @@ def floor_value(ground_history: FloatArray) -> FloatArray:
     return np.where(black, FLOOR_BLACK, np.where(white, FLOOR_WHITE, FLOOR_GRAY))
 
 
-def accepted_messages(readings: SensorReadings, robot_ids: IntArray) -> BoolArray:
+def accepted_messages(readings: RawReadings, robot_ids: IntArray) -> BoolArray:
     """Return which received messages RM1.2 keeps this step (facts a.0).
 
     A message is kept unless it carries the robot's own id, or it is the first (here the
@@ -204,7 +251,7 @@ def accepted_messages(readings: SensorReadings, robot_ids: IntArray) -> BoolArra
 
 
 def message_attraction(
-    readings: SensorReadings, accepted: BoolArray,
+    readings: RawReadings, accepted: BoolArray,
 ) -> tuple[FloatArray, FloatArray]:
     """Return this step's attraction for alpha = 1: the sum of (1 / (1 + range_cm), bearing).
 
@@ -229,10 +276,21 @@ def message_attraction(
     return x.sum(axis=-1), y.sum(axis=-1)
 
 
-def _push_window(history: FloatArray, latest: FloatArray) -> FloatArray:
-    window = np.concatenate([history[..., 1:], latest[..., None]], axis=-1)
-    _freeze(window)
-    return window
+def push_messages(rab_history: FloatArray, step_x: FloatArray, step_y: FloatArray
+                  ) -> FloatArray:
+    """Return the message buffer with this step's attraction appended and the oldest dropped.
+
+    Args:
+        rab_history: (11, 2, B, N) float64, oldest first.
+        step_x: (B, N) float64, this step's forward component (`message_attraction`).
+        step_y: (B, N) float64, its leftward component.
+
+    Returns:
+        (11, 2, B, N) float64, the new buffer.
+    """
+    history = np.concatenate([rab_history[1:], np.stack([step_x, step_y])[None]], axis=0)
+    _freeze(history)
+    return history
 
 
 def check_robot_ids(robot_ids: ArrayLike, num_episodes: int, num_robots: int) -> IntArray:
@@ -261,7 +319,7 @@ def check_robot_ids(robot_ids: ArrayLike, num_episodes: int, num_robots: int) ->
 
 
 def process_readings(
-    readings: SensorReadings, state: InputState, robot_ids: ArrayLike,
+    readings: RawReadings, state: InputState, robot_ids: ArrayLike,
 ) -> tuple[ModuleInputs, InputState]:
     """Turn one step of raw RM1.1 readings into module inputs, as the reference's RM1.2 does.
 
@@ -281,8 +339,8 @@ def process_readings(
     ground_history = push_ground(state.ground_history, readings.ground)
     accepted = accepted_messages(readings, ids)
     step_x, step_y = message_attraction(readings, accepted)
-    rab_x = _push_window(state.rab_history_x, step_x)
-    rab_y = _push_window(state.rab_history_y, step_y)
+    rab_history = push_messages(state.rab_history, step_x, step_y)
+    attraction_x, attraction_y = numpy_order_sum(rab_history, 0)
     proximity_value, proximity_angle = proximity_input(readings.proximity)
     light_value, light_angle = light_input(readings.light)
     inputs = ModuleInputs(
@@ -290,7 +348,5 @@ def process_readings(
         light_value=light_value, light_angle_rad=light_angle,
         floor=floor_value(ground_history),
         neighbour_count=_count(accepted).astype(np.int64),
-        attraction_x=rab_x.sum(axis=-1), attraction_y=rab_y.sum(axis=-1))
-    new_state = InputState(ground_history=ground_history, rab_history_x=rab_x,
-                           rab_history_y=rab_y)
-    return inputs, new_state
+        attraction_x=attraction_x, attraction_y=attraction_y)
+    return inputs, InputState(ground_history=ground_history, rab_history=rab_history)

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
+from maple_controller.summation import numpy_order_sum
 from maple_controller.validation import FloatArray
 
 TWO_PI = 2.0 * math.pi
@@ -84,15 +85,24 @@ def to_polar(x: ArrayLike, y: ArrayLike) -> tuple[FloatArray, FloatArray]:
 def vector_sum(values: ArrayLike, angles_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Add up readings as vectors (value, angle) over their last axis.
 
+    The components are those of `from_polar`, added in numpy's order of a `sum` over the
+    last axis (`numpy_order_sum`), whole reading slices at a time.
+
     Args:
         values: (..., K) float64 reading values (for example (B, N, 8) proximity).
-        angles_rad: (K,) or (..., K) float64 directions of the readings, radians.
+        angles_rad: (K,) float64 directions of the readings, radians.
 
     Returns:
         (x, y): two (...) float64 arrays, the components of the sum.
     """
-    x, y = from_polar(values, angles_rad)
-    return x.sum(axis=-1), y.sum(axis=-1)
+    values = np.asarray(values, dtype=np.float64)
+    angles = np.asarray(angles_rad, dtype=np.float64)
+    # (K, 2, 1, ...) unit vectors times (K, 1, ...) readings: (K, 2, ...) reading-major.
+    units = np.stack([np.cos(angles), np.sin(angles)], axis=-1).reshape(
+        (-1, 2) + (1,) * (values.ndim - 1))
+    readings = values.transpose((values.ndim - 1, *range(values.ndim - 1)))[:, None]
+    x, y = numpy_order_sum(np.multiply(readings, units, order='C'), 0)
+    return x, y
 
 
 def wheel_speeds_from_vector(
