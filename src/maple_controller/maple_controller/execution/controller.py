@@ -57,6 +57,7 @@ from maple_controller.input_processing import (
     InputState,
     ModuleInputs,
     process_readings,
+    RawReadings,
 )
 from maple_controller.modules.behaviours import (
     BehaviourCall,
@@ -67,12 +68,12 @@ from maple_controller.modules.behaviours import (
 )
 from maple_controller.modules.catalogue import DEFAULT_PROFILE_NAME, ModuleProfile, profile_by_name
 from maple_controller.randomness import check_seed, EpisodeKeys, StepDraws, Stream
-from maple_controller.reference_model import SensorReadings, WheelCommand
+from maple_controller.reference_model import READINGS_FIELDS, SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
 from maple_controller.software.behavior_tree import BehaviourTree
 from maple_controller.software.neural_network import NeuralNetwork
 from maple_controller.software.state_machine import StateMachine
-from maple_controller.validation import FloatArray
+from maple_controller.validation import BoolArray, FloatArray
 
 ExecutorState = TreeState | MapleTreeState | MachineState | None
 
@@ -312,17 +313,35 @@ class BatchController:
 
 
 @dataclass(frozen=True, eq=False)
-class _Sensors:
-    """The raw readings the networks read, of some episodes of a batch."""
+class _GroupedReadings:
+    """One step's readings with the episodes of a batch in another order (a `RawReadings`)."""
 
     proximity: FloatArray
     light: FloatArray
     ground: FloatArray
+    rab_received: BoolArray
+    rab_range_cm: FloatArray
+    rab_bearing_rad: FloatArray
 
+    @classmethod
+    def of(cls, readings: RawReadings, index: IntArray | slice) -> _GroupedReadings:
+        """Return the readings of the episodes `index` selects, in its order."""
+        return cls(*(getattr(readings, name)[index] for name in READINGS_FIELDS))
 
-def _sensors_of(readings: SensorReadings, episodes: IntArray) -> _Sensors:
-    return _Sensors(readings.proximity[episodes], readings.light[episodes],
-                    readings.ground[episodes])
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+        return int(self.proximity.shape[0])
+
+    @property
+    def num_robots(self) -> int:
+        """N."""
+        return int(self.proximity.shape[1])
+
+    @property
+    def num_senders(self) -> int:
+        """S."""
+        return int(self.rab_received.shape[2])
 
 
 class MixedController:
@@ -331,7 +350,10 @@ class MixedController:
     Each kind's episodes run as their own batch (which equals running them separately), and
     the commands are put back in episode order. What is elementwise over robots runs once
     for the whole batch: the input processing, and the behaviours (the trees' drivers and
-    the PFSMs' current states, concatenated into one `run_behaviour_call`).
+    the PFSMs' current states, concatenated into one `run_behaviour_call`). The controller
+    keeps its episodes grouped by kind, those that run behaviours first: each step's
+    readings are reordered once, so that every kind's inputs, and the behaviours' inputs,
+    are contiguous blocks of the batch's, with nothing gathered.
 
     Args:
         groups: (episodes, controller) per kind: the (K,) int64 indices of the episodes of
@@ -342,7 +364,13 @@ class MixedController:
 
     def __init__(self, groups: Sequence[tuple[IntArray, BatchController]], num_episodes: int,
                  num_robots: int) -> None:
-        self._groups = tuple(groups)
+        self._groups = tuple(sorted(groups, key=lambda group: group[1].reads_sensors))
+        self._order = np.concatenate([episodes for episodes, _ in self._groups])
+        bounds = np.cumsum([0] + [len(episodes) for episodes, _ in self._groups]).tolist()
+        self._blocks = tuple(slice(start, stop)
+                             for start, stop in zip(bounds[:-1], bounds[1:], strict=True))
+        self._calls = slice(0, sum(len(episodes) for episodes, controller in self._groups
+                                   if not controller.reads_sensors))
         self._shape = (num_episodes, num_robots)
         self._inputs: tuple[IntArray, InputState] | None = None
 
@@ -363,7 +391,7 @@ class MixedController:
         for episodes, controller in self._groups:
             controller.reset([int(seed) for seed in checked_seeds[episodes]],
                              checked_ids[episodes])
-        self._inputs = (checked_ids, initial_input_state(*self._shape))
+        self._inputs = (checked_ids[self._order], initial_input_state(*self._shape))
 
     def step(self, readings: SensorReadings, step: int) -> WheelCommand:
         """Return the wheel command for this step; see `BatchController.step`.
@@ -375,27 +403,26 @@ class MixedController:
         if self._inputs is None:
             raise ControllerError('step: call reset(seeds) first')
         ids, input_state = self._inputs
-        inputs, input_state = process_readings(readings, input_state, ids)
+        grouped = _GroupedReadings.of(readings, self._order)
+        inputs, input_state = process_readings(grouped, input_state, ids)
         self._inputs = (ids, input_state)
-        plans = [(episodes, controller.plan(
-            _sensors_of(readings, episodes) if controller.reads_sensors else readings,
-            inputs.take(episodes), int(step))) for episodes, controller in self._groups]
-        outputs = self._run_calls(inputs, [(episodes, plan.call) for episodes, plan in plans
-                                           if plan.call is not None])
-        wheels = np.zeros((*self._shape, 2))
-        for episodes, plan in plans:
+        plans = [controller.plan(_GroupedReadings.of(grouped, block), inputs.take(block),
+                                 int(step))
+                 for block, (_, controller) in zip(self._blocks, self._groups, strict=True)]
+        outputs = self._run_calls(inputs, [plan.call for plan in plans if plan.call is not None])
+        wheels = np.empty((*self._shape, 2))
+        for (episodes, _), plan in zip(self._groups, plans, strict=True):
             wheels[episodes] = plan.finish(outputs.pop(0) if plan.call is not None else None)[0]
         return WheelCommand.from_wheel_speeds(wheels)
 
-    def _run_calls(self, inputs: ModuleInputs, calls: list[tuple[IntArray, BehaviourCall]]
+    def _run_calls(self, inputs: ModuleInputs, calls: list[BehaviourCall]
                    ) -> list[BehaviourOutput]:
         """Run the behaviour calls of every kind in one pass; return each one's output."""
         if not calls:
             return []
-        rows = np.concatenate([episodes for episodes, _ in calls])
-        output = run_behaviour_call(concatenate_calls([call for _, call in calls]),
-                                    inputs.take(rows), self._groups[0][1].profile)
-        return split_output(output, [len(episodes) for episodes, _ in calls])
+        output = run_behaviour_call(concatenate_calls(calls), inputs.take(self._calls),
+                                    self._groups[0][1].profile)
+        return split_output(output, [len(call.codes) for call in calls])
 
 
 def _compile(batch: list[ControlSoftware]) -> CompiledSoftware:

@@ -102,24 +102,35 @@ def transition_order(seed: int, robot_id: int, step: int, count: int) -> tuple[i
     return tuple(int(slot) for slot in np.argsort(keys, kind='stable'))
 
 
-def choose_transition(fired: BoolArray, keys: FloatArray) -> IntArray:
+def choose_transition(fired: BoolArray, keys: FloatArray, axis: int = -1) -> IntArray:
     """Return the transition that fires first in key order, or `NO_TRANSITION`.
 
     Args:
         fired: (..., T) bool, the transition's condition fired (False for absent ones).
         keys: (..., T) float64 order keys.
+        axis: the transition axis (the last by default).
 
     Returns:
         (...) int64 transition index.
     """
     masked = np.where(fired, keys, np.inf)
-    return np.where(fired.any(axis=-1), masked.argmin(axis=-1), NO_TRANSITION)
+    return np.where(fired.any(axis=axis), masked.argmin(axis=axis), NO_TRANSITION)
 
 
 def _current_table(table: NDArray, current: IntArray) -> NDArray:
     """Return table[b, current[b, n]] for every robot: (B, N, ...)."""
     episodes = np.arange(current.shape[0])[:, None]
     return table[episodes, current]
+
+
+def _slot_table(table: NDArray, current: IntArray) -> NDArray:
+    """Return table[b, current[b, n], t] for every transition slot and robot: (T, B, N).
+
+    Slot-major, so that the passes over slots and robots broadcast the (B, N) inputs along
+    whole contiguous (B, N) blocks (robot-major, numpy would loop over runs of T entries).
+    """
+    episodes = np.arange(current.shape[0])[:, None]
+    return table.transpose(2, 0, 1)[:, episodes, current]
 
 
 def fired_transitions(
@@ -153,18 +164,27 @@ def keyed_fired_transitions(
     draws: StepDraws, profile: ModuleProfile,
 ) -> tuple[BoolArray, FloatArray]:
     """Return `fired_transitions` with this step's draws keyed already (`MACHINE_STREAMS`)."""
+    fired, keys = _slot_outcomes(machines, inputs, state, draws, profile)
+    return fired.transpose(1, 2, 0), keys.transpose(1, 2, 0)
+
+
+def _slot_outcomes(
+    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
+    draws: StepDraws, profile: ModuleProfile,
+) -> tuple[BoolArray, FloatArray]:
+    """Return `keyed_fired_transitions` slot-major: (T, B, N) fired and order keys."""
     counts = _current_table(machines.num_transitions, state.current)
-    slots = np.arange(machines.condition.shape[-1])
-    tested = (slots < counts[..., None]) & ~state.entering[..., None]
+    slots = np.arange(machines.condition.shape[-1])[:, None, None]
+    tested = (slots < counts) & ~state.entering
     if not tested.any():
         return tested, np.full(tested.shape, np.inf)
-    order = uniform_from_step_keys(draws.keys_of(_ORDER_STREAM)[..., None], slots)
+    order = uniform_from_step_keys(draws.keys_of(_ORDER_STREAM), slots)
     current = state.current
     probability = condition_probability(
-        _current_table(machines.condition, current), inputs.take((Ellipsis, None)),
-        _current_table(machines.p, current), _current_table(machines.w, current), profile)
-    draw = uniform_from_step_keys(draws.keys_of(_CONDITION_STREAM)[..., None],
-                                  current[..., None] * MAX_TRANSITIONS + slots)
+        _slot_table(machines.condition, current), inputs, _slot_table(machines.p, current),
+        _slot_table(machines.w, current), profile)
+    draw = uniform_from_step_keys(draws.keys_of(_CONDITION_STREAM),
+                                  current * MAX_TRANSITIONS + slots)
     return tested & (draw < probability), np.where(tested, order, np.inf)
 
 
@@ -243,9 +263,9 @@ def plan_step(
     The wheels and the behaviour state are the call's output (`run_behaviour_call`), which
     the caller may run together with other batches' calls.
     """
-    fired, keys = keyed_fired_transitions(machines, inputs, state, draws, profile)
-    chosen = choose_transition(fired, keys)
+    fired, keys = _slot_outcomes(machines, inputs, state, draws, profile)
+    chosen = choose_transition(fired, keys, axis=0)
     moves = chosen != NO_TRANSITION
-    targets = np.take_along_axis(_current_table(machines.target, state.current),
-                                 np.maximum(chosen, 0)[..., None], axis=-1)[..., 0]
+    episodes = np.arange(machines.num_episodes)[:, None]
+    targets = machines.target[episodes, state.current, np.maximum(chosen, 0)]
     return behaviour_call(machines, state, draws), np.where(moves, targets, state.current), moves
