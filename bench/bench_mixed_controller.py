@@ -12,7 +12,8 @@ Measured side by side in one run, on the same pre-generated synthetic readings (
 `bench_controller.py` makes them), in process CPU time, best of `--repeats` alternating runs:
 
 1. `make_controller(...)` (a `MixedController`: one vectorised sub-batch per kind), stepped
-   on the (B, N) readings;
+   on the (B, N) readings; trees of Maple's own structure run `maple_tree_executor`'s short
+   tick (each kind's row of Maple trees also times them by the general tick);
 2. `object_interpreter.ObjectSwarm`: every robot with its own input processing, its own
    object graph (tree nodes, PFSM states and transitions, or network) and its own keyed
    draws, stepped robot by robot on its own readings (split from the batch beforehand, as a
@@ -38,8 +39,10 @@ from bench_controller import CHOCOLATE_PFSM, MAPLE_TREE, synthetic_readings
 import numpy as np
 from object_interpreter import ObjectSwarm, robot_readings, RobotReading, RobotSenses
 
-from maple_controller.execution.controller import make_controller
+from maple_controller.execution.compiled import compile_trees
+from maple_controller.execution.controller import BatchController, make_controller
 from maple_controller.input_processing import initial_input_state, process_readings
+from maple_controller.modules.catalogue import profile_by_name
 from maple_controller.reference_model import READINGS_FIELDS, SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import parse_software
@@ -67,6 +70,8 @@ def sampled_software(method: str, count: int, seed: int) -> list[ControlSoftware
     """Return `count` software sampled uniformly from a method's grammar."""
     design = method_by_name(method)
     assert design.space is not None
+    if count < 1:
+        return []
     return [design.software_from_configuration(candidate.configuration)
             for candidate in sample_uniform(design.space, count, 1, seed)]
 
@@ -74,9 +79,9 @@ def sampled_software(method: str, count: int, seed: int) -> list[ControlSoftware
 def mixed_software(num_episodes: int, seed: int) -> list[ControlSoftware]:
     """Return B control software taking turns Maple, Chocolate, EvoStick (see the docstring)."""
     per_kind = -(-num_episodes // len(KINDS))
-    maple = [parse_software(text) for text in (MAPLE_TREE, FACTS_BT)]
+    maple = [parse_software(text) for text in (MAPLE_TREE, FACTS_BT)][:per_kind]
     maple += sampled_software('maple', per_kind - len(maple), seed)
-    chocolate = [parse_software(text) for text in (CHOCOLATE_PFSM, FACTS_FSM)]
+    chocolate = [parse_software(text) for text in (CHOCOLATE_PFSM, FACTS_FSM)][:per_kind]
     chocolate += sampled_software('chocolate', per_kind - len(chocolate), seed)
     evostick = [NeuralNetwork(tuple(row)) for row in initial_weights(seed, per_kind).tolist()]
     turns = [item for trio in zip(maple, chocolate, evostick, strict=True) for item in trio]
@@ -98,6 +103,17 @@ def vectorised_run(software: list[ControlSoftware], seeds: list[int],
         return [controller.step(readings, step) for step, readings in enumerate(sequence)]
 
     controller = make_controller(software, PROFILE, num_robots=NUM_ROBOTS)
+    controller.reset(seeds)
+    return run
+
+
+def general_tick_run(software: list[ControlSoftware], seeds: list[int],
+                     sequence: list[SensorReadings]) -> Callable[[], Commands]:
+    """Return a run of trees by `tree_executor`'s general tick (that of other structures)."""
+    def run() -> Commands:
+        return [controller.step(readings, step) for step, readings in enumerate(sequence)]
+
+    controller = BatchController(compile_trees(software), profile_by_name(PROFILE), NUM_ROBOTS)
     controller.reset(seeds)
     return run
 
@@ -217,12 +233,18 @@ def by_kind(software: list[ControlSoftware], sequence: list[SensorReadings],
                                   for field in READINGS_FIELDS}) for readings in sequence]
         seeds = [int(b) + 1 for b in group]
         per_robot = [robot_readings(readings) for readings in part]
-        (fast, slow), (fast_out, slow_out) = best_of([
-            partial(vectorised_run, part_software, seeds, part),
-            partial(object_run, part_software, seeds, per_robot)], repeats)
+        runs = [partial(vectorised_run, part_software, seeds, part),
+                partial(object_run, part_software, seeds, per_robot)]
+        trees = all(isinstance(item, BehaviourTree) for item in part_software)
+        if trees:  # Maple's trees run the short tick; time the general one beside it
+            runs.append(partial(general_tick_run, part_software, seeds, part))
+        (fast, slow, *rest), (fast_out, slow_out, *rest_out) = best_of(runs, repeats)
         work = len(group) * NUM_ROBOTS * len(sequence)
         print(f'{report_row(f"  {name} ({len(group)})", fast, slow, work)}  equal: '
               f'{identical(fast_out, slow_out)}')
+        if trees:
+            print(f'{report_row("    with the general tick", rest[0], slow, work)}  equal: '
+                  f'{identical(rest_out[0], slow_out)}')
 
 
 def maple_scaling(batch_sizes: Sequence[int], steps: int, repeats: int, seed: int) -> None:

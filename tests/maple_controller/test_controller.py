@@ -1,8 +1,5 @@
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -19,8 +16,8 @@ from maple_controller.modules.catalogue import CatalogueError
 from maple_controller.randomness import SeedError
 from maple_controller.reference_model import SensorReadings
 from maple_controller.software.automode_string import parse_software
+from support.bench_modules import bench_module
 from support.readings import synthetic_readings
-from support.repository import ROOT
 from support.software import any_maple_trees, general_trees, neural_networks, state_machines
 
 FSM_EXAMPLE = ('--nstates 2 --s0 0 --rwm0 4 --n0 1 --n0x0 0 --c0x0 0 --p0x0 0.57 --s1 2 '
@@ -198,13 +195,8 @@ def test_controllers_reject_misuse_naming_the_argument():
 @pytest.fixture(scope='module')
 def scalar_reference():
     """The bench's per-robot scalar interpreters (tree_tick.tick, lazy PFSM), as a module."""
-    spec = importlib.util.spec_from_file_location(
-        'bench_controller', ROOT / 'bench' / 'bench_controller.py')
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    with bench_module('bench_controller') as module:
+        yield module
 
 
 @settings(max_examples=15, deadline=None)

@@ -5,9 +5,6 @@ two implementations of the same thing."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -18,7 +15,7 @@ from maple_controller.modules.catalogue import PROFILES
 from maple_controller.randomness import MAX_SEED, Stream, uniform
 from maple_controller.software.automode_string import parse_software
 from maple_controller.software.neural_network import NeuralNetwork, NUM_WEIGHTS
-from support.repository import ROOT
+from support.bench_modules import bench_module
 from support.software import any_software
 
 MAPLE = ('--nroot 3 --nchildroot 2 --n0 0 --nchild0 2 --n00 6 --c00 0 --p00 0.6 '
@@ -32,25 +29,16 @@ CHOCOLATE = ('--nstates 3 --s0 0 --rwm0 30 --n0 2 --n0x0 0 --c0x0 0 --p0x0 0.5 '
 EPISODES, ROBOTS, STEPS = 3, 4, 10
 
 
-def load_bench_module(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / 'bench' / f'{name}.py')
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope='module')
 def objects():
-    yield load_bench_module('object_interpreter')
-    del sys.modules['object_interpreter']
+    with bench_module('object_interpreter') as module:
+        yield module
 
 
 @pytest.fixture(scope='module')
 def readings():
-    bench = load_bench_module('bench_controller')
-    del sys.modules['bench_controller']
-    return bench.synthetic_readings
+    with bench_module('bench_controller') as bench:
+        return bench.synthetic_readings
 
 
 def network(seed):

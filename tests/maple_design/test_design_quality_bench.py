@@ -4,28 +4,15 @@ first cell against the second one-sidedly."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 import pytest
 
-from support.repository import ROOT
+from support.bench_modules import bench_module
 
 
 @pytest.fixture(scope='module')
 def bench():
-    sys.path.insert(0, str(ROOT / 'bench'))  # it imports its sibling irace_comparison
-    try:
-        spec = importlib.util.spec_from_file_location('design_quality',
-                                                      ROOT / 'bench' / 'design_quality.py')
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = module  # dataclasses look their module up
-        spec.loader.exec_module(module)
+    with bench_module('design_quality', imports_siblings=True) as module:
         yield module
-    finally:
-        sys.path.remove(str(ROOT / 'bench'))
-        for name in ('design_quality', 'irace_comparison', 'bench_race_overhead'):
-            sys.modules.pop(name, None)
 
 
 def designs(bench, method, qualities):

@@ -2,25 +2,18 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 import pytest
 
 from maple_controller.software.automode_string import parse_software
-from support.repository import ROOT
+from support.bench_modules import bench_module
 
 SEEDS = (1, 2, 3)
 
 
 @pytest.fixture(scope='module')
 def fidelity():
-    spec = importlib.util.spec_from_file_location('fidelity', ROOT / 'bench' / 'fidelity.py')
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    with bench_module('fidelity') as module:
+        yield module
 
 
 def test_the_six_reference_cases_load_and_their_software_parses(fidelity):

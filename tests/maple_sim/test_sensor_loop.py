@@ -6,9 +6,7 @@ of the same sensors."""
 from __future__ import annotations
 
 import copy
-import importlib.util
 import math
-import sys
 
 import numpy as np
 import pytest
@@ -18,7 +16,7 @@ from maple_sim.arena.mission import load_mission, parse_mission
 from maple_sim.sensors.noise import seed_array
 from maple_sim.sensors.suite import BatchSensing
 from maple_sim.simulation import BatchSimulation
-from support.repository import ROOT
+from support.bench_modules import bench_module
 
 FORAGING = load_mission('foraging')
 AGGREGATION = load_mission('aggregation')
@@ -26,12 +24,8 @@ AGGREGATION = load_mission('aggregation')
 
 @pytest.fixture(scope='module')
 def loop():
-    spec = importlib.util.spec_from_file_location('sensor_loop', ROOT / 'bench' / 'sensor_loop.py')
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules['sensor_loop']
+    with bench_module('sensor_loop') as module:
+        yield module
 
 
 def both(loop, mission, seeds, num_robots, maths=None):
