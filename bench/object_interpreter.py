@@ -126,9 +126,14 @@ def numpy_sum(values: Sequence[float]) -> float:
     """Return the sum of `values` added in the order numpy's float64 `sum` adds them.
 
     numpy sums a contiguous axis pairwise (8 running partial sums in blocks of up to 128
-    values, halves above that), not left to right; a per-robot loop must follow the same
+    values, halves above that), not left to right, and adds the result to its starting
+    value, +0.0 (so negative zeros alone sum to +0.0); a per-robot loop must follow the same
     order to round as the batch does.
     """
+    return _pairwise_sum(values) + 0.0
+
+
+def _pairwise_sum(values: Sequence[float]) -> float:
     count = len(values)
     if count < 8:
         total = -0.0
@@ -138,7 +143,7 @@ def numpy_sum(values: Sequence[float]) -> float:
     if count > _PAIRWISE_BLOCK:
         half = count // 2
         half -= half % 8
-        return numpy_sum(values[:half]) + numpy_sum(values[half:])
+        return _pairwise_sum(values[:half]) + _pairwise_sum(values[half:])
     partial = list(values[:8])
     index = 8
     while index < count - count % 8:

@@ -76,6 +76,13 @@ def test_its_sums_add_in_numpys_order(objects, count):
     assert [objects.numpy_sum(row) for row in values.tolist()] == expected.tolist()
 
 
+@pytest.mark.parametrize('row', [[-0.0], [-0.0] * 7, [-0.0] * 8, [-0.0] * 20, [0.0, -0.0],
+                                 [-0.0] * 200, [1.0, -1.0, -0.0]])
+def test_its_sums_of_zeros_have_numpys_sign(objects, row):
+    expected = np.array([row]).sum(axis=-1)[0]
+    assert np.float64(objects.numpy_sum(row)).tobytes() == expected.tobytes()
+
+
 @pytest.mark.parametrize('profile', [profile.name for profile in PROFILES])
 def test_it_equals_the_mixed_controller_on_maple_chocolate_and_evostick(
         objects, readings, profile):
