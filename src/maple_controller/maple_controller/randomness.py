@@ -69,7 +69,7 @@ def check_seed(seed: object, name: str = 'seed') -> int:
 
 
 def _counter(name: str, value: ArrayLike) -> NDArray[np.uint64]:
-    if type(value) is int and value >= 0:  # the common case of a step or a draw slot: fast
+    if type(value) is int and 0 <= value <= MAX_SEED:  # a step or a draw slot: the fast path
         return np.uint64(value)
     array = np.asarray(value)
     if array.dtype.kind not in 'iu':
