@@ -44,11 +44,10 @@ RAB_BUFFER_STEPS = RAB_TIME_LIFE_STEPS + 1
 """A message stays in the buffer while its step >= now - 10: the last 11 steps, this one too."""
 
 
-class RawReadings(Protocol):
-    """What the input processing reads of one step's readings, for (B, N) robots.
+class RawSensors(Protocol):
+    """The raw proximity, light and ground readings of (B, N) robots (what a network reads).
 
-    A `SensorReadings` (validated), or the same arrays in another episode order (a
-    `MixedController` groups its episodes by kind).
+    A `SensorReadings`, or some episodes' of one.
     """
 
     @property
@@ -62,6 +61,14 @@ class RawReadings(Protocol):
     @property
     def ground(self) -> FloatArray:
         """(B, N, 3) float64."""
+
+
+class RawReadings(RawSensors, Protocol):
+    """What the input processing reads of one step's readings, for (B, N) robots.
+
+    A `SensorReadings` (validated), or the same arrays in another episode order (a
+    `MixedController` groups its episodes by kind).
+    """
 
     @property
     def rab_received(self) -> BoolArray:

@@ -62,8 +62,30 @@ AXLE_LENGTH_M = 0.053
 
 _WHEEL_SPEED_TOLERANCE_M_S = 1e-12  # rounding of (linear, angular) <-> (left, right)
 
+class ReadingsDimensions:
+    """B, N and S of a step's readings arrays: proximity (B, N, 8), rab_received (B, N, S)."""
+
+    proximity: FloatArray
+    rab_received: BoolArray
+
+    @property
+    def num_episodes(self) -> int:
+        """B, the number of episodes in the batch."""
+        return int(self.proximity.shape[0])
+
+    @property
+    def num_robots(self) -> int:
+        """N, the number of robots per episode in this batch value."""
+        return int(self.proximity.shape[1])
+
+    @property
+    def num_senders(self) -> int:
+        """S, the swarm size that range-and-bearing messages are indexed by."""
+        return int(self.rab_received.shape[2])
+
+
 @dataclass(frozen=True, eq=False)
-class SensorReadings:
+class SensorReadings(ReadingsDimensions):
     """What every robot of every episode senses in one control step (raw RM1.1).
 
     Range-and-bearing messages are indexed by sender: `rab_received[b, i, j]` says robot i of
@@ -121,21 +143,6 @@ class SensorReadings:
             if stray.any():
                 index = ', '.join(str(int(i)) for i in np.argwhere(stray)[0])
                 raise ReadingsError(f'{field}[{index}] is set but no message was received')
-
-    @property
-    def num_episodes(self) -> int:
-        """B, the number of episodes in the batch."""
-        return int(self.proximity.shape[0])
-
-    @property
-    def num_robots(self) -> int:
-        """N, the number of robots per episode in this batch value."""
-        return int(self.proximity.shape[1])
-
-    @property
-    def num_senders(self) -> int:
-        """S, the swarm size that range-and-bearing messages are indexed by."""
-        return int(self.rab_received.shape[2])
 
     def identical_to(self, other: SensorReadings) -> bool:
         """Return True when both hold the same values bit for bit (NaN-free by construction)."""

@@ -44,7 +44,7 @@ from maple_controller.execution.maple_tree_executor import (
     MapleTreeState,
     plan_maple_tick,
 )
-from maple_controller.execution.network_executor import RawSensors, step_networks
+from maple_controller.execution.network_executor import step_networks
 from maple_controller.execution.tree_executor import (
     initial_tree_state,
     plan_tick,
@@ -58,6 +58,7 @@ from maple_controller.input_processing import (
     ModuleInputs,
     process_readings,
     RawReadings,
+    RawSensors,
 )
 from maple_controller.modules.behaviours import (
     BehaviourCall,
@@ -68,7 +69,12 @@ from maple_controller.modules.behaviours import (
 )
 from maple_controller.modules.catalogue import DEFAULT_PROFILE_NAME, ModuleProfile, profile_by_name
 from maple_controller.randomness import check_seed, EpisodeKeys, StepDraws, Stream
-from maple_controller.reference_model import READINGS_FIELDS, SensorReadings, WheelCommand
+from maple_controller.reference_model import (
+    READINGS_FIELDS,
+    ReadingsDimensions,
+    SensorReadings,
+    WheelCommand,
+)
 from maple_controller.software import ControlSoftware
 from maple_controller.software.behavior_tree import BehaviourTree
 from maple_controller.software.neural_network import NeuralNetwork
@@ -313,7 +319,7 @@ class BatchController:
 
 
 @dataclass(frozen=True, eq=False)
-class _GroupedReadings:
+class _GroupedReadings(ReadingsDimensions):
     """One step's readings with the episodes of a batch in another order (a `RawReadings`)."""
 
     proximity: FloatArray
@@ -327,21 +333,6 @@ class _GroupedReadings:
     def of(cls, readings: RawReadings, index: IntArray | slice) -> _GroupedReadings:
         """Return the readings of the episodes `index` selects, in its order."""
         return cls(*(getattr(readings, name)[index] for name in READINGS_FIELDS))
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-        return int(self.proximity.shape[0])
-
-    @property
-    def num_robots(self) -> int:
-        """N."""
-        return int(self.proximity.shape[1])
-
-    @property
-    def num_senders(self) -> int:
-        """S."""
-        return int(self.rab_received.shape[2])
 
 
 class MixedController:

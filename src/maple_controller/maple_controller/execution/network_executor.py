@@ -21,33 +21,16 @@ mapped linearly from [0, 1] to [-0.12, 0.12] m/s: v = 0.24 s - 0.12. Left wheel 
 from __future__ import annotations
 
 import math
-from typing import Protocol
 
 import numpy as np
 
 from maple_controller.execution.compiled import CompiledNetworks
-from maple_controller.input_processing import ModuleInputs
+from maple_controller.input_processing import ModuleInputs, RawSensors
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
 from maple_controller.validation import FloatArray
 
 PROJECTION_ANGLES_RAD: tuple[float, ...] = tuple(math.pi * (2 * k + 1) / 4 for k in range(4))
 """Directions of the four unit vectors V_d is projected on."""
-
-
-class RawSensors(Protocol):
-    """The raw readings a network reads: a `SensorReadings`, or some episodes' of one."""
-
-    @property
-    def proximity(self) -> FloatArray:
-        """(B, N, 8) float64."""
-
-    @property
-    def light(self) -> FloatArray:
-        """(B, N, 8) float64."""
-
-    @property
-    def ground(self) -> FloatArray:
-        """(B, N, 3) float64."""
 
 
 def squashed_neighbour_count(neighbour_count: FloatArray) -> FloatArray:
