@@ -7,10 +7,12 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
+from maple_controller.execution.compiled import NO_MODULE
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.catalogue import AUTOMODE, AUTOMODE_BT_2018, Condition
 from maple_controller.modules.conditions import (
     bernoulli,
+    condition_probability,
     evaluate_condition,
     neighbour_count_probability,
     probability_function,
@@ -156,3 +158,26 @@ def test_neighbour_probabilities_are_probabilities_and_complementary(xi, eta, n,
     if n <= xi:  # the two profiles agree where the 2018 arithmetic does not wrap
         other = AUTOMODE if profile is AUTOMODE_BT_2018 else AUTOMODE_BT_2018
         assert z == probability(Condition.NEIGHBOUR_COUNT, other, xi, eta, neighbours=n)
+
+
+# Floor values of the readings (0, 0.5, 1), the bounds, between bounds, and NaN.
+FLOOR_VALUES = [0.0, 0.005, 0.01, 0.05, 0.1, 0.3, 0.5, 0.94, 0.95, 1.0, math.nan]
+
+
+@given(st.integers(0, 2**32 - 1), st.sampled_from(PROFILES))
+def test_one_pass_equals_each_entrys_own_condition_bit_for_bit(seed, profile):
+    rng = np.random.default_rng(seed)
+    shape = (4, 3, 5)
+    codes = rng.integers(NO_MODULE, len(Condition), shape)
+    inputs = make_inputs(floor=rng.choice(FLOOR_VALUES, shape[1:]),
+                         neighbours=rng.integers(0, 12, shape[1:]), shape=shape[1:])
+    p = np.where(codes >= Condition.NEIGHBOUR_COUNT, rng.integers(0, 11, shape) + 0.5,
+                 rng.random(shape))
+    w = rng.uniform(0.0, 20.0, shape)
+    got = condition_probability(codes, inputs, p, w, profile)
+    for index in np.ndindex(*shape):
+        entry = (slice(index[1], index[1] + 1), slice(index[2], index[2] + 1))
+        code = int(codes[index])
+        expected = 0.0 if code == NO_MODULE else probability_function(Condition(code))(
+            inputs.take(entry), p[index], w[index], profile)[0, 0]
+        assert np.float64(got[index]).tobytes() == np.float64(expected).tobytes(), (index, code)

@@ -17,7 +17,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from maple_controller.input_processing import ModuleInputs
+from maple_controller.input_processing import IntArray, ModuleInputs
 from maple_controller.modules.catalogue import Condition, ModuleProfile
 from maple_controller.randomness import Stream, uniform
 from maple_controller.validation import BoolArray, FloatArray
@@ -33,6 +33,9 @@ UNSIGNED_WRAP = float(2**32)
 
 (_BLACK_FLOOR, _GRAY_FLOOR, _WHITE_FLOOR, _NEIGHBOUR_COUNT, _INVERTED_NEIGHBOUR_COUNT,
  _FIXED_PROBABILITY) = (int(condition) for condition in Condition)  # enum reads are slow
+
+NO_FLOOR_CONDITION = len(Condition)
+"""`floor_condition` of a floor value that no floor condition fires for (no condition's code)."""
 
 ProbabilityFunction = Callable[[ModuleInputs, FloatArray, FloatArray, ModuleProfile], FloatArray]
 """(inputs, p, w, profile) -> (...) float64 probability that the condition fires."""
@@ -183,12 +186,7 @@ def condition_probability(
     Returns:
         (...) float64 probability.
     """
-    floor = inputs.floor
-    passes = (((codes == _BLACK_FLOOR) & (floor <= profile.black_floor_threshold))
-              | ((codes == _GRAY_FLOOR) & (floor > GRAY_FLOOR_ABOVE)
-                 & (floor < WHITE_FLOOR_FROM))
-              | ((codes == _WHITE_FLOOR) & (floor >= WHITE_FLOOR_FROM))
-              | (codes == _FIXED_PROBABILITY))
+    passes = (codes == floor_condition(inputs.floor, profile)) | (codes == _FIXED_PROBABILITY)
     probability = np.where(passes, np.asarray(p, dtype=np.float64), 0.0)
     counts = codes == _NEIGHBOUR_COUNT
     inverted = codes == _INVERTED_NEIGHBOUR_COUNT
@@ -197,3 +195,21 @@ def condition_probability(
         probability = np.where(counts, z, np.where(inverted, 1.0 - z, probability))
     return probability
 
+
+def floor_condition(floor: FloatArray, profile: ModuleProfile) -> IntArray:
+    """Return the code of the floor condition each floor value fires, or `NO_FLOOR_CONDITION`.
+
+    At most one does: black (floor <= the profile's threshold, at most 0.1), gray
+    (0.1 < floor < 0.95) or white (floor >= 0.95); a value between a threshold of 0.01 and
+    0.1 fires none, and so does NaN.
+
+    Args:
+        floor: (...) float64 floor values.
+        profile: the module profile (black threshold).
+
+    Returns:
+        (...) int64 `Condition` codes.
+    """
+    gray_or_none = np.where(floor > GRAY_FLOOR_ABOVE, _GRAY_FLOOR, NO_FLOOR_CONDITION)
+    return np.where(floor <= profile.black_floor_threshold, _BLACK_FLOOR,
+                    np.where(floor >= WHITE_FLOOR_FROM, _WHITE_FLOOR, gray_or_none))
