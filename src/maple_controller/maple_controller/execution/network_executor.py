@@ -27,10 +27,14 @@ import numpy as np
 from maple_controller.execution.compiled import CompiledNetworks
 from maple_controller.input_processing import ModuleInputs, RawSensors
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
+from maple_controller.software.neural_network import NUM_INPUTS
 from maple_controller.validation import FloatArray
 
 PROJECTION_ANGLES_RAD: tuple[float, ...] = tuple(math.pi * (2 * k + 1) / 4 for k in range(4))
 """Directions of the four unit vectors V_d is projected on."""
+
+_PROJECTION_COS = np.array([math.cos(angle) for angle in PROJECTION_ANGLES_RAD])[:, None, None]
+_PROJECTION_SIN = np.array([math.sin(angle) for angle in PROJECTION_ANGLES_RAD])[:, None, None]
 
 
 def squashed_neighbour_count(neighbour_count: FloatArray) -> FloatArray:
@@ -46,22 +50,23 @@ def squashed_neighbour_count(neighbour_count: FloatArray) -> FloatArray:
 
 
 def network_inputs(readings: RawSensors, inputs: ModuleInputs) -> FloatArray:
-    """Return the 24 network inputs of every robot (see the module docstring).
+    """Return the 24 network inputs of every robot, input-major (see the module docstring).
 
     Args:
         readings: this step's raw readings of (B, N) robots.
         inputs: this step's (B, N) module inputs (neighbour count and attraction vector).
 
     Returns:
-        (B, N, 24) float64.
+        (24, B, N) float64: input i of every robot is the (B, N) slice i.
     """
-    projections = [np.maximum(0.0, inputs.attraction_x * math.cos(angle)
-                              + inputs.attraction_y * math.sin(angle))
-                   for angle in PROJECTION_ANGLES_RAD]
-    return np.concatenate(
-        [readings.proximity, readings.light, readings.ground,
-         squashed_neighbour_count(inputs.neighbour_count)[..., None],
-         np.stack(projections, axis=-1)], axis=-1)
+    batch = np.shape(inputs.attraction_x)
+    network_input = np.empty((NUM_INPUTS, *batch))
+    for start, raw in ((0, readings.proximity), (8, readings.light), (16, readings.ground)):
+        network_input[start:start + raw.shape[-1]] = np.moveaxis(raw, -1, 0)
+    network_input[19] = squashed_neighbour_count(inputs.neighbour_count)
+    np.maximum(0.0, inputs.attraction_x * _PROJECTION_COS + inputs.attraction_y * _PROJECTION_SIN,
+               out=network_input[20:])
+    return network_input
 
 
 def network_wheel_speeds(networks: CompiledNetworks, network_input: FloatArray) -> FloatArray:
@@ -69,20 +74,20 @@ def network_wheel_speeds(networks: CompiledNetworks, network_input: FloatArray) 
 
     Args:
         networks: the compiled batch.
-        network_input: (B, N, 24) float64 inputs from `network_inputs`.
+        network_input: (24, B, N) float64 inputs from `network_inputs`.
 
     Returns:
         (B, N, 2) float64 [left, right] wheel speeds in m/s, in [-0.12, 0.12].
     """
-    # (24, B, N, 2): every w[k, i] x_i at once, input-major; then added up in input order.
-    terms = (np.moveaxis(networks.input_weights, -1, 0)[:, :, None, :]
-             * np.moveaxis(network_input, -1, 0)[..., None])
-    activation = np.broadcast_to(networks.biases[:, None, :], terms.shape[1:])
-    for term in terms:
+    # (24, 2, B, N): every w[k, i] x_i at once, input-major; then added up in input order,
+    # each addition over whole contiguous (2, B, N) slices.
+    terms = networks.input_weights.transpose(2, 1, 0)[..., None] * network_input[:, None]
+    activation = networks.biases.T[..., None] + terms[0]
+    for term in terms[1:]:
         activation = activation + term
     with np.errstate(over='ignore'):
         output = 1.0 / (1.0 + np.exp(-activation))
-    return 2.0 * MAX_WHEEL_SPEED_M_S * output - MAX_WHEEL_SPEED_M_S
+    return np.moveaxis(2.0 * MAX_WHEEL_SPEED_M_S * output - MAX_WHEEL_SPEED_M_S, 0, -1)
 
 
 def step_networks(networks: CompiledNetworks, readings: RawSensors,
