@@ -101,7 +101,7 @@ TWO_PI = 2.0 * math.pi
 _PAIRWISE_BLOCK = 128  # numpy's PW_BLOCKSIZE
 _EXP_SAFE_BELOW = 709.0  # np.exp of larger arguments may overflow (to inf, with a warning)
 
-# The label angles' cosines and sines as numpy computes them for `polar.vector_sum`.
+# The label angles' cosines and sines as numpy computes them for `polar.unit_vectors`.
 _LABEL_COS = tuple(float(c) for c in np.cos(np.array(LABEL_ANGLES_RAD)))
 _LABEL_SIN = tuple(float(s) for s in np.sin(np.array(LABEL_ANGLES_RAD)))
 _PROJECTIONS = tuple((math.cos(angle), math.sin(angle)) for angle in PROJECTION_ANGLES_RAD)

@@ -10,10 +10,12 @@ import pytest
 from maple_controller.polar import (
     from_polar,
     to_polar,
+    unit_vectors,
     vector_sum,
     wheel_speeds_from_vector,
     wrap_signed,
     wrap_unsigned,
+    wrap_unsigned_from_atan2,
 )
 
 BT_COS_FLOOR = -0.5
@@ -39,10 +41,16 @@ def test_polar_round_trip_and_zero_vector_has_angle_zero():
     assert to_polar(0.0, 0.0) == (0.0, 0.0)
 
 
+@given(st.floats(-math.pi, math.pi) | st.sampled_from([-math.pi, -0.0, 0.0, math.pi, math.nan]))
+def test_wrap_of_atan2_angles_equals_the_general_wrap_bit_for_bit(angle):
+    got = wrap_unsigned_from_atan2(np.array([angle]))
+    assert got.tobytes() == wrap_unsigned(np.array([angle])).tobytes()
+
+
 def test_vector_sum_adds_readings_over_the_last_axis():
     values = np.array([[1.0, 1.0, 0.0]])
     angles = np.array([0.0, math.pi / 2, math.pi])
-    x, y = vector_sum(values, angles)
+    x, y = vector_sum(values, unit_vectors(angles))
     np.testing.assert_allclose([x[0], y[0]], [1.0, 1.0])
 
 

@@ -50,6 +50,21 @@ def wrap_unsigned(angle_rad: ArrayLike) -> FloatArray:
     return np.where(inside, angle, np.mod(angle, TWO_PI))
 
 
+def wrap_unsigned_from_atan2(angle_rad: FloatArray) -> FloatArray:
+    """Return `wrap_unsigned` of angles in [-pi, pi] (as atan2 gives them), bit for bit.
+
+    There the normalisation moves only the negative angles, each by one addition of 2 pi
+    (numpy's mod of a in [-pi, 0) by 2 pi is exactly a + 2 pi): fewer operations.
+
+    Args:
+        angle_rad: (...) float64 angles in [-pi, pi] (or NaN), radians.
+
+    Returns:
+        (...) float64 angles in [0, 2 pi], radians.
+    """
+    return np.where(angle_rad < 0.0, angle_rad + TWO_PI, angle_rad)
+
+
 def from_polar(length: ArrayLike, angle_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Return the Cartesian components of vectors given by length and angle.
 
@@ -82,26 +97,38 @@ def to_polar(x: ArrayLike, y: ArrayLike) -> tuple[FloatArray, FloatArray]:
     return np.sqrt(x * x + y * y), np.arctan2(y, x)
 
 
-def vector_sum(values: ArrayLike, angles_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
+def unit_vectors(angles_rad: ArrayLike) -> FloatArray:
+    """Return the unit vectors of directions, as `vector_sum` takes them.
+
+    Args:
+        angles_rad: (K,) float64 directions, radians.
+
+    Returns:
+        (K, 2) float64 [cos, sin] of each direction.
+    """
+    angles = np.asarray(angles_rad, dtype=np.float64)
+    return np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+
+
+def vector_sum(values: ArrayLike, units: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Add up readings as vectors (value, angle) over their last axis.
 
-    The components are those of `from_polar`, added in numpy's order of a `sum` over the
-    last axis (`numpy_order_sum`), whole reading slices at a time.
+    The components are those of `from_polar` (value times the direction's cosine and
+    sine), added in numpy's order of a `sum` over the last axis (`numpy_order_sum`), whole
+    reading slices at a time.
 
     Args:
         values: (..., K) float64 reading values (for example (B, N, 8) proximity).
-        angles_rad: (K,) float64 directions of the readings, radians.
+        units: (K, 2) float64 `unit_vectors` of the readings' directions.
 
     Returns:
         (x, y): two (...) float64 arrays, the components of the sum.
     """
     values = np.asarray(values, dtype=np.float64)
-    angles = np.asarray(angles_rad, dtype=np.float64)
     # (K, 2, 1, ...) unit vectors times (K, 1, ...) readings: (K, 2, ...) reading-major.
-    units = np.stack([np.cos(angles), np.sin(angles)], axis=-1).reshape(
-        (-1, 2) + (1,) * (values.ndim - 1))
+    directions = units.reshape((-1, 2) + (1,) * (values.ndim - 1))
     readings = values.transpose((values.ndim - 1, *range(values.ndim - 1)))[:, None]
-    x, y = numpy_order_sum(np.multiply(readings, units, order='C'), 0)
+    x, y = numpy_order_sum(np.multiply(readings, directions, order='C'), 0)
     return x, y
 
 
@@ -127,7 +154,7 @@ def wheel_speeds_from_vector(
         (..., 2) float64 [left, right] wheel speeds, m/s, in [-0.12, 0.12].
     """
     length, angle = to_polar(x, y)
-    theta = wrap_unsigned(angle)
+    theta = wrap_unsigned_from_atan2(angle)
     cosine = np.cos(theta)
     if cos_floor is not None:
         cosine = np.maximum(cos_floor, cosine)
