@@ -80,12 +80,20 @@ def _counter(name: str, value: ArrayLike) -> NDArray[np.uint64]:
 
 
 def _mix(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
-    """The SplitMix64 finaliser: a bijection of uint64 with full avalanche."""
-    x = x ^ (x >> np.uint64(30))
-    x = x * MIX_1
-    x = x ^ (x >> np.uint64(27))
-    x = x * MIX_2
-    return x ^ (x >> np.uint64(31))
+    """The SplitMix64 finaliser: a bijection of uint64 with full avalanche.
+
+    After the first operation it works in place on its own array (the input is never
+    changed): fewer arrays to allocate.
+    """
+    x = x ^ (x >> _SHIFT_1)
+    x *= MIX_1
+    x ^= x >> _SHIFT_2
+    x *= MIX_2
+    x ^= x >> _SHIFT_3
+    return x
+
+
+_SHIFT_1, _SHIFT_2, _SHIFT_3 = np.uint64(30), np.uint64(27), np.uint64(31)
 
 
 def _step_round(state: NDArray[np.uint64], steps: NDArray[np.uint64]) -> NDArray[np.uint64]:
