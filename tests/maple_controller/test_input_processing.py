@@ -112,6 +112,18 @@ def test_noisy_black_sensor_samples_count_individually():
     assert run_ground([[0.0, 0.02, 0.0]] * 4)[-1] == 0.0
 
 
+def test_floor_of_every_step_is_the_majority_of_its_last_15_samples():
+    rng = np.random.default_rng(5)
+    values = np.array([0.0, 0.02, 0.03, 0.5, 0.85, 0.9, 1.0])
+    sequence = rng.choice(values, (12, 4, 6, 3), p=[0.3, 0.1, 0.05, 0.1, 0.05, 0.1, 0.3])
+    state, samples = initial_input_state(4, 6), np.full((4, 6, 15), 0.5)
+    for ground in sequence:
+        readings = make_readings(batch=(4, 6), ground=ground)
+        inputs, state = process_readings(readings, state, np.arange(6))
+        samples = np.concatenate([samples[..., 3:], ground], axis=-1)
+        assert inputs.floor.tobytes() == floor_value(samples).tobytes()
+
+
 def rab_run(steps_messages, robot_ids=((0,),), senders=3):
     state = initial_input_state(1, 1)
     results = []

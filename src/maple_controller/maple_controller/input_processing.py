@@ -13,8 +13,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from maple_controller.polar import to_polar, vector_sum
-from maple_controller.reference_model import LABEL_ANGLES_RAD, NUM_GROUND
+from maple_controller.polar import to_polar, unit_vectors, vector_sum
+from maple_controller.reference_model import LABEL_ANGLES_RAD
 from maple_controller.summation import numpy_order_sum
 from maple_controller.validation import BoolArray, FloatArray, ReadingsError
 
@@ -37,7 +37,7 @@ FLOOR_GRAY = 0.5
 FLOOR_WHITE = 1.0
 """The floor value g of facts b is one of these three."""
 
-_EMPTY_GROUND_SAMPLE = FLOOR_GRAY  # a slot not yet filled counts as neither black nor white
+_LABEL_UNITS = unit_vectors(LABEL_ANGLES_RAD)  # the directions of the proximity and light sums
 
 RAB_TIME_LIFE_STEPS = 10
 RAB_BUFFER_STEPS = RAB_TIME_LIFE_STEPS + 1
@@ -141,14 +141,16 @@ class InputState:
     """What RM1.2 remembers between steps, for a batch of (B, N) robots.
 
     Attributes:
-        ground_history: (B, N, 15) float64, the last 5 steps of the 3 ground readings,
-            oldest first; slots not yet filled hold 0.5 (neither black nor white).
+        ground_counts: (5, 2, B, N) float64, per buffered step (oldest first) how many of
+            that step's 3 ground readings are black (< 0.03) and how many white (> 0.85):
+            what the 15-sample majority of facts b counts. Slots not yet filled hold 0 (an
+            empty sample counts as neither).
         rab_history: (11, 2, B, N) float64, per buffered step (oldest first) the forward
             and leftward components of that step's messages' attraction for alpha = 1
             (step-major, so that the buffer's sum adds whole (2, B, N) slices).
     """
 
-    ground_history: FloatArray
+    ground_counts: FloatArray
     rab_history: FloatArray
 
 
@@ -163,10 +165,10 @@ def initial_input_state(num_episodes: int, num_robots: int) -> InputState:
         An `InputState` for (B, N) robots.
     """
     batch = (num_episodes, num_robots)
-    ground = np.full((*batch, GROUND_HISTORY_STEPS * NUM_GROUND), _EMPTY_GROUND_SAMPLE)
+    ground = np.zeros((GROUND_HISTORY_STEPS, 2, *batch))
     rab = np.zeros((RAB_BUFFER_STEPS, 2, *batch))
     _freeze(ground, rab)
-    return InputState(ground_history=ground, rab_history=rab)
+    return InputState(ground_counts=ground, rab_history=rab)
 
 
 def _count(flags: BoolArray) -> FloatArray:
@@ -186,7 +188,7 @@ def proximity_input(proximity: FloatArray) -> tuple[FloatArray, FloatArray]:
     Returns:
         (value, angle_rad): (...) float64 in [0, 1] and (...) float64 in [-pi, pi].
     """
-    length, angle = to_polar(*vector_sum(proximity, LABEL_ANGLES_RAD))
+    length, angle = to_polar(*vector_sum(proximity, _LABEL_UNITS))
     return np.minimum(length, PROXIMITY_MAX_VALUE), angle
 
 
@@ -201,40 +203,57 @@ def light_input(light: FloatArray) -> tuple[FloatArray, FloatArray]:
         readings where the value is 1, else 0.
     """
     seen = _count(light > LIGHT_THRESHOLD) > 0.0
-    x, y = vector_sum(light, LABEL_ANGLES_RAD)
+    x, y = vector_sum(light, _LABEL_UNITS)
     angle = np.arctan2(y, x)  # the angle of `to_polar`
     return seen.astype(np.float64), np.where(seen, angle, 0.0)
 
 
-def push_ground(ground_history: FloatArray, ground: FloatArray) -> FloatArray:
-    """Return the ground history with this step's 3 readings appended and the oldest 3 dropped.
+def ground_counts(ground: FloatArray) -> FloatArray:
+    """Return how many ground readings are black (< 0.03) and how many white (> 0.85).
 
     Args:
-        ground_history: (B, N, 15) float64, oldest first.
+        ground: (..., K) float64 ground samples (a step's 3 readings, or 15 buffered ones).
+
+    Returns:
+        (2, ...) float64 counts, black first (exact: small integers).
+    """
+    return _count(np.stack([ground < GROUND_BLACK_BELOW, ground > GROUND_WHITE_ABOVE]))
+
+
+def push_ground(counts_history: FloatArray, ground: FloatArray) -> FloatArray:
+    """Return the ground buffer with this step's counts appended and the oldest dropped.
+
+    Args:
+        counts_history: (5, 2, B, N) float64 `ground_counts` of the buffered steps, oldest
+            first.
         ground: (B, N, 3) float64 raw readings of this step.
 
     Returns:
-        (B, N, 15) float64, the new history.
+        (5, 2, B, N) float64, the new buffer.
     """
-    history = np.concatenate([ground_history[..., NUM_GROUND:], ground], axis=-1)
+    history = np.concatenate([counts_history[1:], ground_counts(ground)[None]])
     _freeze(history)
     return history
 
 
-def floor_value(ground_history: FloatArray) -> FloatArray:
+def floor_value(ground_samples: FloatArray) -> FloatArray:
     """Return the floor value g by the 15-sample majority of facts b.
 
     More than 10 samples below 0.03 give black (0); otherwise more than 10 above 0.85 give
     white (1); otherwise gray (0.5). Both bounds are strict.
 
     Args:
-        ground_history: (..., 15) float64 ground samples.
+        ground_samples: (..., 15) float64 ground samples.
 
     Returns:
         (...) float64 in {0, 0.5, 1}.
     """
-    black = _count(ground_history < GROUND_BLACK_BELOW) > GROUND_MAJORITY_ABOVE
-    white = _count(ground_history > GROUND_WHITE_ABOVE) > GROUND_MAJORITY_ABOVE
+    return floor_from_counts(ground_counts(ground_samples))
+
+
+def floor_from_counts(counts: FloatArray) -> FloatArray:
+    """Return `floor_value` from the samples' (2, ...) black and white `ground_counts`."""
+    black, white = counts > GROUND_MAJORITY_ABOVE
     return np.where(black, FLOOR_BLACK, np.where(white, FLOOR_WHITE, FLOOR_GRAY))
 
 
@@ -343,7 +362,7 @@ def process_readings(
         ReadingsError: on robot ids that do not fit the readings.
     """
     ids = check_robot_ids(robot_ids, readings.num_episodes, readings.num_robots)
-    ground_history = push_ground(state.ground_history, readings.ground)
+    ground_buffer = push_ground(state.ground_counts, readings.ground)
     accepted = accepted_messages(readings, ids)
     step_x, step_y = message_attraction(readings, accepted)
     rab_history = push_messages(state.rab_history, step_x, step_y)
@@ -353,7 +372,7 @@ def process_readings(
     inputs = ModuleInputs(
         proximity_value=proximity_value, proximity_angle_rad=proximity_angle,
         light_value=light_value, light_angle_rad=light_angle,
-        floor=floor_value(ground_history),
+        floor=floor_from_counts(ground_buffer.sum(axis=0)),  # exact in any order
         neighbour_count=_count(accepted).astype(np.int64),
         attraction_x=attraction_x, attraction_y=attraction_y)
-    return inputs, InputState(ground_history=ground_history, rab_history=rab_history)
+    return inputs, InputState(ground_counts=ground_buffer, rab_history=rab_history)
