@@ -12,7 +12,7 @@ FLOATS = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, width=64)
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.integers(1, 128).flatmap(lambda n: st.tuples(
+@given(st.integers(0, 300).flatmap(lambda n: st.tuples(
     hnp.arrays(np.float64, st.tuples(st.integers(1, 3), st.just(n), st.integers(1, 4)),
                elements=FLOATS | st.sampled_from([0.0, -0.0])),
     st.integers(0, 2))))
@@ -36,8 +36,12 @@ def test_signed_zeros_add_up_as_numpy_adds_them():
         assert numpy_order_sum(values, 1).tobytes() == values.sum(axis=1).tobytes()
 
 
-def test_an_empty_or_too_long_axis_is_refused():
-    with pytest.raises(ValueError, match='expected 1 to 128 entries along axis 1, got 0'):
-        numpy_order_sum(np.zeros((2, 0)), 1)
-    with pytest.raises(ValueError, match='got 129'):
-        numpy_order_sum(np.zeros(129), 0)
+def test_the_halves_of_a_long_axis_split_at_a_multiple_of_8():
+    values = np.zeros(300)
+    values[[0, 144]] = 1.0, 2.0**-53  # a tiny term, kept or lost by the order of additions
+    values[143] = -1.0
+    assert numpy_order_sum(values, 0).tobytes() == values.sum().tobytes()
+
+
+def test_no_entries_sum_to_positive_zero():
+    assert numpy_order_sum(np.zeros((2, 0)), 1).tobytes() == np.zeros(2).tobytes()

@@ -10,8 +10,10 @@ adds in that order):
 - 8 to 128 entries: in 8 lanes (lane j holds entries j, j + 8, j + 16, ... added in
   order), the lanes combined as ((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7)), then the last
   n mod 8 entries one by one;
+- more than 128: the sum of the first n2 and of the other entries, each summed so, where
+  n2 is n / 2 rounded down to a multiple of 8;
 - and the result added to numpy's starting value, +0.0 (so that negative zeros alone sum
-  to +0.0, as numpy gives).
+  to +0.0, as numpy gives, and no entries sum to +0.0).
 
 Along a leading axis of a C-contiguous array every addition is over contiguous memory.
 """
@@ -26,39 +28,43 @@ from maple_controller.validation import FloatArray
 LANES = 8
 """numpy's pairwise summation keeps 8 running partial sums."""
 
-MAX_ENTRIES = 128
-"""numpy splits a longer axis in halves first (its PW_BLOCKSIZE); not needed here."""
+BLOCK_ENTRIES = 128
+"""numpy sums up to this many entries in lanes, and splits a longer axis in halves (its
+PW_BLOCKSIZE)."""
 
 
 def numpy_order_sum(values: ArrayLike, axis: int) -> FloatArray:
     """Return `values` summed along `axis`, equal bit for bit to numpy's sum of that axis.
 
     Args:
-        values: float64 array with at most 128 entries along `axis`.
+        values: float64 array.
         axis: the axis to sum.
 
     Returns:
         float64 array of the other axes' shape.
-
-    Raises:
-        ValueError: if the axis has no entries or more than 128.
     """
     entries = np.asarray(values, dtype=np.float64)
     if axis % entries.ndim:
         entries = np.moveaxis(entries, axis, 0)
+    if not entries.shape[0]:
+        return np.zeros(entries.shape[1:])
+    return _pairwise(entries) + 0.0
+
+
+def _pairwise(entries: FloatArray) -> FloatArray:
     count = entries.shape[0]
-    if not 1 <= count <= MAX_ENTRIES:
-        raise ValueError(f'numpy_order_sum: expected 1 to {MAX_ENTRIES} entries along axis '
-                         f'{axis}, got {count}')
     if count < LANES:
-        return _one_by_one(entries[0], entries[1:]) + 0.0
+        return _one_by_one(entries[0], entries[1:])
+    if count > BLOCK_ENTRIES:
+        half = count // 2 - count // 2 % LANES
+        return _pairwise(entries[:half]) + _pairwise(entries[half:])
     whole = count - count % LANES
     lanes = entries[:LANES]
     for start in range(LANES, whole, LANES):
         lanes = lanes + entries[start:start + LANES]
     combined = ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) + (
         (lanes[4] + lanes[5]) + (lanes[6] + lanes[7]))
-    return _one_by_one(combined, entries[whole:]) + 0.0
+    return _one_by_one(combined, entries[whole:])
 
 
 def _one_by_one(total: FloatArray, rest: FloatArray) -> FloatArray:
