@@ -12,6 +12,7 @@ from maple_controller.input_processing import (
     process_readings,
     proximity_input,
     RAB_BUFFER_STEPS,
+    step_messages,
 )
 from maple_controller.reference_model import LABEL_ANGLES_RAD, SensorReadings
 from maple_controller.validation import ReadingsError
@@ -171,6 +172,28 @@ def test_a_neighbour_heard_several_times_contributes_several_times():
     assert [r.attraction_y[0, 0] for r in results] == [
         pytest.approx(0.1), pytest.approx(0.2), pytest.approx(0.3), pytest.approx(0.3)]
     assert [int(r.neighbour_count[0, 0]) for r in results] == [1, 1, 1, 0]
+
+
+@pytest.mark.parametrize(('batch', 'senders'), [((1, 1), 0), ((1, 1), 1), ((2, 3), 3),
+                                                 ((3, 20), 20), ((1, 4), 150)])
+def test_messages_equal_a_dense_sum_over_the_sender_axis_bit_for_bit(batch, senders):
+    rng = np.random.default_rng(senders)
+    received = rng.random((*batch, senders)) < 0.4
+    ranges = np.where(received, rng.uniform(-7.0, 63.0, received.shape), 0.0)
+    bearings = np.where(received, rng.choice([0.0, -3.0, -1.0, 0.5, 2.0, 3.1], received.shape)
+                        + rng.uniform(-0.01, 0.01, received.shape), 0.0)
+    bearings[received & (rng.random(received.shape) < 0.1)] = 0.0  # the quirk's case
+    readings = SensorReadings(
+        proximity=np.zeros((*batch, 8)), light=np.zeros((*batch, 8)), ground=np.zeros((*batch, 3)),
+        rab_received=received, rab_range_cm=ranges, rab_bearing_rad=bearings)
+    ids = rng.integers(0, max(senders, 1), batch)
+    count, attraction = step_messages(readings, ids)
+    kept = received & (np.arange(senders) != ids[..., None]) & (bearings != 0.0)
+    weight = np.where(kept, 1.0 / (1.0 + ranges), 0.0)
+    np.testing.assert_array_equal(count, kept.sum(axis=-1))
+    assert count.dtype == np.int64
+    for component, function in zip(attraction, (np.cos, np.sin), strict=True):
+        assert component.tobytes() == (weight * function(bearings)).sum(axis=-1).tobytes()
 
 
 def test_robot_ids_that_do_not_fit_the_batch_are_rejected():

@@ -257,64 +257,54 @@ def floor_from_counts(counts: FloatArray) -> FloatArray:
     return np.where(black, FLOOR_BLACK, np.where(white, FLOOR_WHITE, FLOOR_GRAY))
 
 
-def accepted_messages(readings: RawReadings, robot_ids: IntArray) -> BoolArray:
-    """Return which received messages RM1.2 keeps this step (facts a.0).
+def step_messages(readings: RawReadings, robot_ids: IntArray) -> tuple[IntArray, FloatArray]:
+    """Return this step's neighbour count and its messages' attraction for alpha = 1 (facts a.0).
 
-    A message is kept unless it carries the robot's own id, or it is the first (here the
-    only) message of its sender this step and its bearing is exactly 0: the reference's
-    quirk, which drops such a message from both the neighbour count and the buffer.
+    RM1.2 keeps a received message unless it carries the robot's own id, or it is the first
+    (here the only) message of its sender this step and its bearing is exactly 0: the
+    reference's quirk, which drops such a message from both the neighbour count and the
+    buffer. The count is that of the senders kept; the attraction is the sum over them of
+    (1 / (1 + range_cm), bearing), added in numpy's order of a sum over the sender axis
+    (`numpy_order_sum`; a sender without a kept message adds 0).
+
+    Only the received messages are computed, as a flat list; their terms are laid out
+    sender-major, so that the sum over senders adds whole slices.
 
     Args:
         readings: this step's readings, range-and-bearing shaped (B, N, S).
         robot_ids: (B, N) int64, each robot's id, i.e. its index on the sender axis.
 
     Returns:
-        (B, N, S) bool.
+        (count, attraction): (B, N) int64 and (2, B, N) float64, forward then leftward.
     """
-    senders = np.arange(readings.num_senders)
-    own = senders == robot_ids[..., None]
-    return readings.rab_received & ~own & (readings.rab_bearing_rad != 0.0)
-
-
-def message_attraction(
-    readings: RawReadings, accepted: BoolArray,
-) -> tuple[FloatArray, FloatArray]:
-    """Return this step's attraction for alpha = 1: the sum of (1 / (1 + range_cm), bearing).
-
-    Args:
-        readings: this step's readings, range-and-bearing shaped (B, N, S).
-        accepted: (B, N, S) bool, from `accepted_messages`.
-
-    Returns:
-        (x, y): two (B, N) float64 arrays.
-    """
+    batch = readings.rab_received.shape[:2]
+    robots, senders = batch[0] * batch[1], readings.num_senders
     received = np.flatnonzero(readings.rab_received)
+    receiver, sender = np.divmod(received, senders)
     bearing = np.take(readings.rab_bearing_rad, received)
+    kept = (sender != np.take(robot_ids, receiver)) & (bearing != 0.0)
+    count = np.bincount(receiver[kept], minlength=robots)
     with np.errstate(divide='ignore'):
-        weight = np.where(np.take(accepted, received),
-                          1.0 / (1.0 + np.take(readings.rab_range_cm, received)), 0.0)
-    # Without a message the weight is 0 and the bearing +-0 (the readings guarantee it), so
-    # the terms there are 0 * cos(+-0) = 0 and 0 * sin(+-0) = the bearing itself.
-    x = np.zeros(readings.rab_bearing_rad.shape)
-    x.reshape(-1)[received] = weight * np.cos(bearing)  # a view: faster than numpy.put
-    y = readings.rab_bearing_rad.copy()
-    y.reshape(-1)[received] = weight * np.sin(bearing)
-    return x.sum(axis=-1), y.sum(axis=-1)
+        weight = np.where(kept, 1.0 / (1.0 + np.take(readings.rab_range_cm, received)), 0.0)
+    terms = np.zeros((senders, 2, robots))
+    slot = sender * (2 * robots) + receiver
+    flat = terms.reshape(-1)  # a view: faster than numpy.put
+    flat[slot] = weight * np.cos(bearing)
+    flat[slot + robots] = weight * np.sin(bearing)
+    return count.reshape(batch), numpy_order_sum(terms, 0).reshape(2, *batch)
 
 
-def push_messages(rab_history: FloatArray, step_x: FloatArray, step_y: FloatArray
-                  ) -> FloatArray:
+def push_messages(rab_history: FloatArray, attraction: FloatArray) -> FloatArray:
     """Return the message buffer with this step's attraction appended and the oldest dropped.
 
     Args:
         rab_history: (11, 2, B, N) float64, oldest first.
-        step_x: (B, N) float64, this step's forward component (`message_attraction`).
-        step_y: (B, N) float64, its leftward component.
+        attraction: (2, B, N) float64, this step's (`step_messages`).
 
     Returns:
         (11, 2, B, N) float64, the new buffer.
     """
-    history = np.concatenate([rab_history[1:], np.stack([step_x, step_y])[None]], axis=0)
+    history = np.concatenate([rab_history[1:], attraction[None]], axis=0)
     _freeze(history)
     return history
 
@@ -363,9 +353,8 @@ def process_readings(
     """
     ids = check_robot_ids(robot_ids, readings.num_episodes, readings.num_robots)
     ground_buffer = push_ground(state.ground_counts, readings.ground)
-    accepted = accepted_messages(readings, ids)
-    step_x, step_y = message_attraction(readings, accepted)
-    rab_history = push_messages(state.rab_history, step_x, step_y)
+    neighbour_count, step_attraction = step_messages(readings, ids)
+    rab_history = push_messages(state.rab_history, step_attraction)
     attraction_x, attraction_y = numpy_order_sum(rab_history, 0)
     proximity_value, proximity_angle = proximity_input(readings.proximity)
     light_value, light_angle = light_input(readings.light)
@@ -373,6 +362,6 @@ def process_readings(
         proximity_value=proximity_value, proximity_angle_rad=proximity_angle,
         light_value=light_value, light_angle_rad=light_angle,
         floor=floor_from_counts(ground_buffer.sum(axis=0)),  # exact in any order
-        neighbour_count=_count(accepted).astype(np.int64),
+        neighbour_count=neighbour_count,
         attraction_x=attraction_x, attraction_y=attraction_y)
     return inputs, InputState(ground_counts=ground_buffer, rab_history=rab_history)
