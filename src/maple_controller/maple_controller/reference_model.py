@@ -61,6 +61,7 @@ AXLE_LENGTH_M = 0.053
 """Distance between the two wheels of the differential drive."""
 
 _WHEEL_SPEED_TOLERANCE_M_S = 1e-12  # rounding of (linear, angular) <-> (left, right)
+_MAX_DERIVED_WHEEL_SPEED_M_S = MAX_WHEEL_SPEED_M_S + _WHEEL_SPEED_TOLERANCE_M_S
 
 class ReadingsDimensions:
     """B, N and S of a step's readings arrays: proximity (B, N, 8), rab_received (B, N, S)."""
@@ -184,8 +185,11 @@ class WheelCommand:
         for field in ('linear_m_s', 'angular_rad_s'):
             object.__setattr__(
                 self, field, frozen_array(field, getattr(self, field), np.float64, shape))
-        check_range('wheel_speeds', self.wheel_speeds(), -MAX_WHEEL_SPEED_M_S,
-                    MAX_WHEEL_SPEED_M_S, tolerance=_WHEEL_SPEED_TOLERANCE_M_S)
+        speeds = self.wheel_speeds()
+        if speeds.size and np.abs(speeds).max() <= _MAX_DERIVED_WHEEL_SPEED_M_S:
+            return  # the common case, in one reduction (False for NaN)
+        check_range('wheel_speeds', speeds, -MAX_WHEEL_SPEED_M_S, MAX_WHEEL_SPEED_M_S,
+                    tolerance=_WHEEL_SPEED_TOLERANCE_M_S)
 
     @classmethod
     def from_wheel_speeds(cls, wheel_speeds_m_s: FloatArray) -> WheelCommand:
