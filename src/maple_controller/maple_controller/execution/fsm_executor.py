@@ -178,13 +178,15 @@ def _slot_outcomes(
     tested = (slots < counts) & ~state.entering
     if not tested.any():
         return tested, np.full(tested.shape, np.inf)
-    order = uniform_from_step_keys(draws.keys_of(_ORDER_STREAM), slots)
     current = state.current
     probability = condition_probability(
         _slot_table(machines.condition, current), inputs, _slot_table(machines.p, current),
         _slot_table(machines.w, current), profile)
-    draw = uniform_from_step_keys(draws.keys_of(_CONDITION_STREAM),
-                                  current * MAX_TRANSITIONS + slots)
+    # Both streams' draws in one pass: the conditions' by state and slot, the order keys by slot.
+    keys = np.stack([draws.keys_of(_CONDITION_STREAM), draws.keys_of(_ORDER_STREAM)])
+    draw, order = uniform_from_step_keys(
+        keys[:, None], np.stack([current * MAX_TRANSITIONS + slots,
+                                 np.broadcast_to(slots, tested.shape)]))
     return tested & (draw < probability), np.where(tested, order, np.inf)
 
 
