@@ -153,6 +153,13 @@ def wheel_speeds_from_vector(
     Returns:
         (..., 2) float64 [left, right] wheel speeds, m/s, in [-0.12, 0.12].
     """
+    return np.stack(wheel_pair_from_vector(x, y, cos_floor), axis=-1)
+
+
+def wheel_pair_from_vector(
+    x: ArrayLike, y: ArrayLike, cos_floor: float | None = None,
+) -> tuple[FloatArray, FloatArray]:
+    """Return `wheel_speeds_from_vector` as two (...) arrays, left and right (fewer copies)."""
     length, angle = to_polar(x, y)
     theta = wrap_unsigned_from_atan2(angle)
     cosine = np.cos(theta)
@@ -165,4 +172,4 @@ def wheel_speeds_from_vector(
     fastest = np.maximum(np.abs(left), np.abs(right))
     with np.errstate(divide='ignore'):
         scale = np.where(moving, MAX_WHEEL_SPEED_M_S / fastest, 0.0)
-    return np.stack([left * scale, right * scale], axis=-1)
+    return left * scale, right * scale

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from maple_controller.input_processing import IntArray, ModuleInputs
 from maple_controller.modules.catalogue import Behaviour, ModuleProfile
-from maple_controller.polar import from_polar, wheel_speeds_from_vector
+from maple_controller.polar import from_polar, wheel_pair_from_vector
 from maple_controller.randomness import Stream, uniform, uniform_from_step_keys
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
 from maple_controller.validation import BoolArray, FloatArray
@@ -199,6 +199,15 @@ def explore(
     Returns:
         Wheel speeds (..., 2) in m/s and the new state.
     """
+    left, right, new_state = _explore_pair(inputs, parameter, state, draw, profile)
+    return BehaviourOutput(np.stack([left, right], axis=-1), new_state)
+
+
+def _explore_pair(
+    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, draw: FloatArray,
+    profile: ModuleProfile,
+) -> tuple[FloatArray, FloatArray, BehaviourState]:
+    """Return `explore`'s left and right wheel speeds, and its new state."""
     turning = state.turn_steps_left > 0
     detected = ~turning & obstacle_in_front(inputs, profile)
     drawn = np.maximum(1, turn_steps_from_draw(parameter, draw))
@@ -207,8 +216,7 @@ def explore(
     spin = np.where(state.turn_left, -EXPLORATION_SPEED_M_S, EXPLORATION_SPEED_M_S)
     left = np.where(turning, spin, EXPLORATION_SPEED_M_S)
     right = np.where(turning, -spin, EXPLORATION_SPEED_M_S)
-    wheels = np.stack([left, right], axis=-1)
-    return BehaviourOutput(wheels, BehaviourState(steps_left, turn_left))
+    return left, right, BehaviourState(steps_left, turn_left)
 
 
 def stop(
@@ -231,8 +239,13 @@ def steer(x: FloatArray, y: FloatArray, profile: ModuleProfile) -> FloatArray:
     Returns:
         (..., 2) float64 [left, right] wheel speeds, m/s.
     """
+    return np.stack(_steer_pair(x, y, profile), axis=-1)
+
+
+def _steer_pair(x: FloatArray, y: FloatArray, profile: ModuleProfile
+                ) -> tuple[FloatArray, FloatArray]:
     short = np.sqrt(x * x + y * y) < MIN_VECTOR_LENGTH  # the length of `to_polar`
-    return wheel_speeds_from_vector(
+    return wheel_pair_from_vector(
         np.where(short, 1.0, x), np.where(short, 0.0, y), profile.cos_floor)
 
 
@@ -332,7 +345,7 @@ def behaviour_function(behaviour: Behaviour) -> BehaviourFunction:
 
 def steering_wheels(
     codes: ArrayLike, inputs: ModuleInputs, parameter: FloatArray, profile: ModuleProfile,
-) -> FloatArray:
+) -> tuple[FloatArray, FloatArray]:
     """Return the wheel speeds of the four vector behaviours, each entry by its own code.
 
     Equal element for element to `phototaxis`, `anti_phototaxis`, `attraction` or
@@ -347,7 +360,7 @@ def steering_wheels(
         profile: the module profile.
 
     Returns:
-        (..., 2) float64 [left, right] wheel speeds, m/s.
+        (left, right): two (...) float64 arrays, wheel speeds in m/s.
     """
     light_x, light_y = _light_vector(inputs)
     rab_x, rab_y = attraction_vector(inputs, parameter)
@@ -362,7 +375,7 @@ def steering_wheels(
     signed_y = np.where(away, -source_y, source_y)
     gain = np.where(codes == _ATTRACTION, ATTRACTION_OBSTACLE_GAIN, OBSTACLE_GAIN)
     prox_x, prox_y = _proximity_vector(inputs)
-    return steer(signed_x - gain * prox_x, signed_y - gain * prox_y, profile)
+    return _steer_pair(signed_x - gain * prox_x, signed_y - gain * prox_y, profile)
 
 
 def run_behaviours_by_code(
@@ -388,19 +401,21 @@ def run_behaviours_by_code(
         Wheel speeds (..., 2) in m/s and the new state.
     """
     shape = np.broadcast_shapes(np.shape(codes), np.shape(inputs.proximity_value))
-    wheels = np.zeros((*shape, 2))
+    left = right = np.zeros(shape)
     steers = codes >= _PHOTOTAXIS
     if steers.any():
-        wheels = np.where(steers[..., None], steering_wheels(codes, inputs, parameter, profile),
-                          wheels)
+        steer_left, steer_right = steering_wheels(codes, inputs, parameter, profile)
+        left, right = np.where(steers, steer_left, 0.0), np.where(steers, steer_right, 0.0)
     explores = codes == _EXPLORATION
     if not explores.any():
-        return BehaviourOutput(wheels, state)
-    output = explore(inputs, parameter, state, uniform_from_step_keys(turn_keys), profile)
+        return BehaviourOutput(np.stack([left, right], axis=-1), state)
+    explore_left, explore_right, explored = _explore_pair(
+        inputs, parameter, state, uniform_from_step_keys(turn_keys), profile)
+    left, right = np.where(explores, explore_left, left), np.where(explores, explore_right, right)
     return BehaviourOutput(
-        np.where(explores[..., None], output.wheel_speeds_m_s, wheels),
-        BehaviourState(np.where(explores, output.state.turn_steps_left, state.turn_steps_left),
-                       np.where(explores, output.state.turn_left, state.turn_left)))
+        np.stack([left, right], axis=-1),
+        BehaviourState(np.where(explores, explored.turn_steps_left, state.turn_steps_left),
+                       np.where(explores, explored.turn_left, state.turn_left)))
 
 
 @dataclass(frozen=True, eq=False)
