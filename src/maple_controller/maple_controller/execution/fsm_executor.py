@@ -117,10 +117,17 @@ def choose_transition(fired: BoolArray, keys: FloatArray, axis: int = -1) -> Int
     return np.where(fired.any(axis=axis), masked.argmin(axis=axis), NO_TRANSITION)
 
 
+def _state_rows(table: NDArray, current: IntArray) -> IntArray:
+    """Return the row of table[b, current[b, n]] in the table's (B * S, ...) reshape."""
+    return np.arange(current.shape[0])[:, None] * table.shape[1] + current
+
+
 def _current_table(table: NDArray, current: IntArray) -> NDArray:
-    """Return table[b, current[b, n]] for every robot: (B, N, ...)."""
-    episodes = np.arange(current.shape[0])[:, None]
-    return table[episodes, current]
+    """Return table[b, current[b, n]] for every robot: (B, N, ...).
+
+    By `numpy.take` of flat rows: several times faster than indexing by (episode, state).
+    """
+    return np.take(table.reshape(-1, *table.shape[2:]), _state_rows(table, current), axis=0)
 
 
 def _slot_table(table: NDArray, current: IntArray) -> NDArray:
@@ -129,8 +136,8 @@ def _slot_table(table: NDArray, current: IntArray) -> NDArray:
     Slot-major, so that the passes over slots and robots broadcast the (B, N) inputs along
     whole contiguous (B, N) blocks (robot-major, numpy would loop over runs of T entries).
     """
-    episodes = np.arange(current.shape[0])[:, None]
-    return table.transpose(2, 0, 1)[:, episodes, current]
+    slot_major = np.ascontiguousarray(table.reshape(-1, table.shape[-1]).T)
+    return np.take(slot_major, _state_rows(table, current), axis=1)
 
 
 def fired_transitions(
@@ -268,6 +275,7 @@ def plan_step(
     fired, keys = _slot_outcomes(machines, inputs, state, draws, profile)
     chosen = choose_transition(fired, keys, axis=0)
     moves = chosen != NO_TRANSITION
-    episodes = np.arange(machines.num_episodes)[:, None]
-    targets = machines.target[episodes, state.current, np.maximum(chosen, 0)]
+    rows = _state_rows(machines.target, state.current)
+    slots = machines.target.shape[-1]
+    targets = np.take(machines.target.reshape(-1), rows * slots + np.maximum(chosen, 0))
     return behaviour_call(machines, state, draws), np.where(moves, targets, state.current), moves

@@ -114,12 +114,26 @@ def plan_maple_tick(trees: CompiledMapleTrees, inputs: ModuleInputs, state: Mapl
     output and the driving branch into the new state.
     """
     driver = driving_branch(trees, state.memory, fired_conditions(trees, inputs, draws, profile))
-    episodes = np.arange(trees.num_episodes)[:, None]
-    robots = np.arange(driver.shape[1])
-    call = BehaviourCall(trees.behaviour[episodes, driver], trees.parameter[episodes, driver],
-                         state.behaviour.take((episodes, driver, robots)),
+    rows, cells = _driver_rows(trees, driver), _driver_cells(trees, driver)
+    behaviour = state.behaviour
+    call = BehaviourCall(np.take(trees.behaviour, rows), np.take(trees.parameter, rows),
+                         BehaviourState(np.take(behaviour.turn_steps_left, cells),
+                                        np.take(behaviour.turn_left, cells)),
                          draws.keys_of(_TURN_STREAM))
     return call, driver
+
+
+def _driver_rows(trees: CompiledMapleTrees, driver: IntArray) -> IntArray:
+    """Return the flat index of (b, driver[b, n]) in the (B, K + 1) branch tables."""
+    return np.arange(trees.num_episodes)[:, None] * (trees.sink + 1) + driver
+
+
+def _driver_cells(trees: CompiledMapleTrees, driver: IntArray) -> IntArray:
+    """Return the flat index of (b, driver[b, n], n) in the (B, K + 1, N) behaviour states.
+
+    Flat indices and `numpy.take`: several times faster than indexing by three arrays.
+    """
+    return _driver_rows(trees, driver) * driver.shape[1] + np.arange(driver.shape[1])
 
 
 def finish_maple_tick(trees: CompiledMapleTrees, state: MapleTreeState, driver: IntArray,
@@ -132,10 +146,10 @@ def finish_maple_tick(trees: CompiledMapleTrees, state: MapleTreeState, driver: 
         driver: (B, N) int64, from `plan_maple_tick`.
         output: the driver's behaviour output (its state for the next tick).
     """
-    index = (np.arange(trees.num_episodes)[:, None], driver, np.arange(driver.shape[1]))
+    cells = _driver_cells(trees, driver)
     turn_steps_left = state.behaviour.turn_steps_left.copy()
     turn_left = state.behaviour.turn_left.copy()
-    turn_steps_left[index] = output.state.turn_steps_left
-    turn_left[index] = output.state.turn_left
+    turn_steps_left.reshape(-1)[cells] = output.state.turn_steps_left  # views of the copies
+    turn_left.reshape(-1)[cells] = output.state.turn_left
     memory = np.where(driver == trees.sink, 0, driver)
     return MapleTreeState(memory, BehaviourState(turn_steps_left, turn_left))
