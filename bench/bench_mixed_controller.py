@@ -2,7 +2,8 @@
 
 Run: `ros2_ws/enter python bench/bench_mixed_controller.py [--steps 40] [--repeats 3]`
 (`--episodes B` times another batch size; the issue's is 64; `--scaling 1,4,16,64` also
-prints the cost per step of batches of sampled Maple trees of those sizes).
+prints the cost per step of batches of sampled Maple trees of those sizes;
+`--glibc-defaults` leaves glibc's heap thresholds as they are, see below).
 
 Issue 4, "Numbers": the execution cost per robot-step of a batch of 64 episodes x 20 robots
 mixing Maple trees, Chocolate PFSMs and EvoStick networks, against an interpreter ticking
@@ -18,6 +19,11 @@ Measured side by side in one run, on the same pre-generated synthetic readings (
    object graph (tree nodes, PFSM states and transitions, or network) and its own keyed
    draws, stepped robot by robot on its own readings (split from the batch beforehand, as a
    robot receives them, so neither path pays for building its input).
+
+The process first fixes glibc's heap thresholds (`maple_controller.allocator`), as the
+project's design and episode processes do: with glibc's adaptive defaults, a step of this
+batch may fault in the pages of its few-hundred-kB arrays afresh. Both paths run in this one
+process, under the same setting.
 
 The mix: episodes take turns Maple, Chocolate, EvoStick; trees and PFSMs are the examples
 of `bench_controller.py` and of the reference (facts c.3), then configurations sampled
@@ -39,6 +45,7 @@ from bench_controller import CHOCOLATE_PFSM, MAPLE_TREE, synthetic_readings
 import numpy as np
 from object_interpreter import ObjectSwarm, robot_readings, RobotReading, RobotSenses
 
+from maple_controller.allocator import keep_freed_memory
 from maple_controller.execution.compiled import compile_trees
 from maple_controller.execution.controller import BatchController, make_controller
 from maple_controller.input_processing import initial_input_state, process_readings
@@ -270,17 +277,21 @@ def main() -> None:
     parser.add_argument('--repeats', type=int, default=3)
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--episodes', type=int, default=NUM_EPISODES)
+    parser.add_argument('--glibc-defaults', action='store_true',
+                        help="leave glibc's adaptive heap thresholds (no keep_freed_memory)")
     parser.add_argument('--scaling', metavar='B,B,...', default='',
                         type=lambda text: [int(size) for size in text.split(',') if size],
                         help='also time batches of sampled Maple trees of these sizes')
     args = parser.parse_args()
+    kept = False if args.glibc_defaults else keep_freed_memory()
     software = mixed_software(args.episodes, args.seed)
     counts = ', '.join(f'{sum(isinstance(s, kind) for s in software)} {name}'
                        for name, kind in KINDS)
     sequence = synthetic_readings(7, args.episodes, NUM_ROBOTS, args.steps)
     print(f'B = {args.episodes} episodes ({counts}), N = {NUM_ROBOTS} robots, {args.steps} '
           f'steps, profile {PROFILE}')
-    print(f'process CPU time, best of {args.repeats} alternating runs of each path')
+    print(f'process CPU time, best of {args.repeats} alternating runs of each path; heap: '
+          + ('fixed thresholds (keep_freed_memory)' if kept else "glibc's defaults"))
     whole_batch(software, sequence, args.repeats)
     by_kind(software, sequence, args.repeats)
     if args.scaling:

@@ -18,6 +18,7 @@ from pathlib import Path
 from distributed import as_completed, Client, Future, KilledWorker, Security
 from distributed.deploy.cluster import Cluster
 
+from maple_controller.allocator import keep_freed_memory
 from maple_design.backends.backend import BackendError, SchedulerLostError
 from maple_design.backends.cluster_config import TlsFiles
 from maple_design.backends.local import LocalBackend
@@ -51,6 +52,7 @@ def _quiet(names: Sequence[str]) -> Iterator[None]:
 
 def run_indexed_batch(specs: list[EpisodeSpec], indices: list[int]) -> list[tuple[int, float]]:
     """Run one batch on a worker; return (spec index, score) pairs, in the batch's order."""
+    keep_freed_memory()  # the worker's own process: batches step faster (idempotent)
     return [(index, result.score)
             for index, result in zip(indices, run_batch(specs), strict=True)]
 

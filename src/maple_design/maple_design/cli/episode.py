@@ -19,6 +19,7 @@ from pathlib import Path
 import sys
 import time
 
+from maple_controller.allocator import keep_freed_memory
 from maple_controller.modules.catalogue import CatalogueError, profile_by_name, PROFILES
 from maple_controller.randomness import SeedError
 from maple_controller.software.parameters import SoftwareError
@@ -136,6 +137,7 @@ def report(args: argparse.Namespace, specs: list[EpisodeSpec], scores: list[floa
 def main(argv: list[str] | None = None) -> int:
     """Run the episodes; a user error is one line on stderr and exit status 2."""
     args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+    keep_freed_memory()  # batches step faster (maple_controller.allocator)
     try:
         specs = episode_specs(args)
         bar = ProgressBar(len(specs), 'episodes')

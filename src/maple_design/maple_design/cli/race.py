@@ -18,6 +18,7 @@ import sys
 
 import yaml
 
+from maple_controller.allocator import keep_freed_memory
 from maple_controller.modules.catalogue import CatalogueError, PROFILES
 from maple_controller.randomness import check_seed, SeedError
 from maple_controller.software import BehaviourTree, ControlSoftware, StateMachine
@@ -245,6 +246,7 @@ def lost_scheduler_message(error: SchedulerLostError, folder: Path | None) -> st
 def main(argv: list[str] | None = None) -> int:
     """Run the race; user errors are one line (exit 2), as is a lost scheduler (exit 3)."""
     args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+    keep_freed_memory()  # batches step faster (maple_controller.allocator)
     folder = None
     try:
         if args.jobs < 1 or args.batch_size < 1:

@@ -19,6 +19,7 @@ import sys
 import tempfile
 import time
 
+from maple_controller.allocator import keep_freed_memory
 from maple_design.cli import race
 from maple_design.design.run_folder import DESIGN_SUBSTEPS, RunConfig
 from maple_design.episodes.batch_runner import EpisodeError
@@ -162,6 +163,7 @@ def run(args: argparse.Namespace, request: StudyRequest, folder: Path) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the study; user errors are one line and exit 2; Ctrl-C says how to resume."""
     args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+    keep_freed_memory()  # batches step faster (maple_controller.allocator)
     folder = None
     try:
         if args.jobs < 1 or args.batch_size < 1:

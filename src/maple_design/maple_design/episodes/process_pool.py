@@ -11,6 +11,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 import multiprocessing
 from pathlib import Path
 
+from maple_controller.allocator import keep_freed_memory
 from maple_design.episodes.batch_runner import run_batch
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
 
@@ -67,7 +68,8 @@ class EpisodePool:
         self._executor = None
         if jobs > 1:
             self._executor = ProcessPoolExecutor(
-                max_workers=jobs, mp_context=multiprocessing.get_context('spawn'))
+                max_workers=jobs, mp_context=multiprocessing.get_context('spawn'),
+                initializer=keep_freed_memory)  # batches step faster in the workers
 
     def run(self, specs: Sequence[EpisodeSpec], batch_size: int = DEFAULT_BATCH_SIZE,
             progress: ProgressCallback | None = None,
