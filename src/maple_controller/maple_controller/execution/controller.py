@@ -57,7 +57,6 @@ from maple_controller.input_processing import (
     InputState,
     ModuleInputs,
     process_readings,
-    RawReadings,
     RawSensors,
 )
 from maple_controller.modules.behaviours import (
@@ -70,8 +69,6 @@ from maple_controller.modules.behaviours import (
 from maple_controller.modules.catalogue import DEFAULT_PROFILE_NAME, ModuleProfile, profile_by_name
 from maple_controller.randomness import check_seed, EpisodeKeys, StepDraws, Stream
 from maple_controller.reference_model import (
-    READINGS_FIELDS,
-    ReadingsDimensions,
     SensorReadings,
     WheelCommand,
 )
@@ -79,7 +76,7 @@ from maple_controller.software import ControlSoftware
 from maple_controller.software.behavior_tree import BehaviourTree
 from maple_controller.software.neural_network import NeuralNetwork
 from maple_controller.software.state_machine import StateMachine
-from maple_controller.validation import BoolArray, FloatArray
+from maple_controller.validation import FloatArray
 
 ExecutorState = TreeState | MapleTreeState | MachineState | None
 
@@ -319,20 +316,18 @@ class BatchController:
 
 
 @dataclass(frozen=True, eq=False)
-class _GroupedReadings(ReadingsDimensions):
-    """One step's readings with the episodes of a batch in another order (a `RawReadings`)."""
+class _SensorsOf:
+    """The raw proximity, light and ground readings of some episodes of a batch (`RawSensors`)."""
 
     proximity: FloatArray
     light: FloatArray
     ground: FloatArray
-    rab_received: BoolArray
-    rab_range_cm: FloatArray
-    rab_bearing_rad: FloatArray
 
     @classmethod
-    def of(cls, readings: RawReadings, index: IntArray | slice) -> _GroupedReadings:
-        """Return the readings of the episodes `index` selects, in its order."""
-        return cls(*(getattr(readings, name)[index] for name in READINGS_FIELDS))
+    def of(cls, readings: RawSensors, episodes: IntArray) -> _SensorsOf:
+        """Return the readings of `episodes`, in their order."""
+        return cls(*(np.take(array, episodes, axis=0)
+                     for array in (readings.proximity, readings.light, readings.ground)))
 
 
 class MixedController:
@@ -342,9 +337,10 @@ class MixedController:
     the commands are put back in episode order. What is elementwise over robots runs once
     for the whole batch: the input processing, and the behaviours (the trees' drivers and
     the PFSMs' current states, concatenated into one `run_behaviour_call`). The controller
-    keeps its episodes grouped by kind, those that run behaviours first: each step's
-    readings are reordered once, so that every kind's inputs, and the behaviours' inputs,
-    are contiguous blocks of the batch's, with nothing gathered.
+    keeps its episodes grouped by kind, those that run behaviours first: each step's module
+    inputs are reordered once, so that every kind's inputs, and the behaviours' inputs, are
+    contiguous blocks. (The readings are not: their range-and-bearing arrays are the
+    largest of a step, and only their messages' sums are kept.)
 
     Args:
         groups: (episodes, controller) per kind: the (K,) int64 indices of the episodes of
@@ -382,7 +378,7 @@ class MixedController:
         for episodes, controller in self._groups:
             controller.reset([int(seed) for seed in checked_seeds[episodes]],
                              checked_ids[episodes])
-        self._inputs = (checked_ids[self._order], initial_input_state(*self._shape))
+        self._inputs = (checked_ids, initial_input_state(*self._shape))
 
     def step(self, readings: SensorReadings, step: int) -> WheelCommand:
         """Return the wheel command for this step; see `BatchController.step`.
@@ -394,12 +390,13 @@ class MixedController:
         if self._inputs is None:
             raise ControllerError('step: call reset(seeds) first')
         ids, input_state = self._inputs
-        grouped = _GroupedReadings.of(readings, self._order)
-        inputs, input_state = process_readings(grouped, input_state, ids)
+        inputs, input_state = process_readings(readings, input_state, ids)
         self._inputs = (ids, input_state)
-        plans = [controller.plan(_GroupedReadings.of(grouped, block), inputs.take(block),
+        inputs = inputs.take(self._order)
+        plans = [controller.plan(_SensorsOf.of(readings, episodes), inputs.take(block),
                                  int(step))
-                 for block, (_, controller) in zip(self._blocks, self._groups, strict=True)]
+                 for block, (episodes, controller) in zip(self._blocks, self._groups,
+                                                          strict=True)]
         outputs = self._run_calls(inputs, [plan.call for plan in plans if plan.call is not None])
         wheels = np.empty((*self._shape, 2))
         for (episodes, _), plan in zip(self._groups, plans, strict=True):
