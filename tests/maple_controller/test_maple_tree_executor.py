@@ -102,7 +102,8 @@ def test_the_driving_branch_follows_the_sequence_star_over_selectors(count, memo
         BehaviourTree(SequenceStar(tuple(branch() for _ in range(count)))),
         BehaviourTree(SequenceStar((branch(), branch(), branch())))])
     driver = driving_branch(trees, np.array([[memory], [0]]),
-                            np.array([np.array(fired)[:, None], np.ones((3, 1), bool)]))
+                            np.array([np.array(fired)[:, None], np.ones((3, 1), bool)])
+                            .transpose(1, 0, 2))  # (K, B, N)
     assert driver.tolist() == [[expected], [3]]
 
 

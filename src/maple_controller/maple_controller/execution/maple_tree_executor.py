@@ -75,7 +75,9 @@ def initial_maple_tree_state(trees: CompiledMapleTrees, num_robots: int) -> Mapl
 
 def fired_conditions(trees: CompiledMapleTrees, inputs: ModuleInputs, draws: StepDraws,
                      profile: ModuleProfile) -> BoolArray:
-    """Return (B, K, N) whether each branch's condition fires for each robot this step.
+    """Return (K, B, N) whether each branch's condition fires for each robot this step.
+
+    Branch-major, so that the (B, N) inputs and draw keys broadcast as they are.
 
     Args:
         trees: the compiled batch.
@@ -84,10 +86,10 @@ def fired_conditions(trees: CompiledMapleTrees, inputs: ModuleInputs, draws: Ste
         profile: the module profile.
     """
     probability = condition_probability(
-        trees.condition[:, :, None], inputs.take((slice(None), None)), trees.p[:, :, None],
-        trees.w[:, :, None], profile)
-    draw = uniform_from_step_keys(draws.keys_of(_CONDITION_STREAM)[:, None, :],
-                                  trees.condition_node[:, :, None])
+        trees.condition.T[:, :, None], inputs, trees.p.T[:, :, None], trees.w.T[:, :, None],
+        profile)
+    draw = uniform_from_step_keys(draws.keys_of(_CONDITION_STREAM),
+                                  trees.condition_node.T[:, :, None])
     return draw < probability
 
 
@@ -97,12 +99,11 @@ def driving_branch(trees: CompiledMapleTrees, memory: IntArray, fired: BoolArray
     Args:
         trees: the compiled batch.
         memory: (B, N) int64, the branch each root resumes from.
-        fired: (B, K, N) bool, from `fired_conditions`.
+        fired: (K, B, N) bool, from `fired_conditions`.
     """
-    branches = np.arange(trees.sink)[None, :, None]
-    stops = ((branches >= memory[:, None, :]) & (branches < trees.num_branches[:, None, None])
-             & ~fired)
-    return np.where(stops.any(axis=1), stops.argmax(axis=1), trees.sink)
+    branches = np.arange(trees.sink)[:, None, None]
+    stops = (branches >= memory) & (branches < trees.num_branches[:, None]) & ~fired
+    return np.where(stops.any(axis=0), stops.argmax(axis=0), trees.sink)
 
 
 def plan_maple_tick(trees: CompiledMapleTrees, inputs: ModuleInputs, state: MapleTreeState,
