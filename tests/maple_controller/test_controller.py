@@ -12,10 +12,12 @@ from maple_controller.execution.controller import (
     make_controller,
     MixedController,
 )
+from maple_controller.input_processing import initial_input_state, process_readings
 from maple_controller.modules.catalogue import CatalogueError
 from maple_controller.randomness import SeedError
 from maple_controller.reference_model import SensorReadings
 from maple_controller.software.automode_string import parse_software
+from maple_controller.software.neural_network import NeuralNetwork
 from support.bench_modules import bench_module
 from support.readings import synthetic_readings
 from support.software import any_maple_trees, general_trees, neural_networks, state_machines
@@ -190,6 +192,19 @@ def test_controllers_reject_misuse_naming_the_argument():
         make_controller([parse_software(BT_EXAMPLE)], 'argos', num_robots=2)
     with pytest.raises(ControllerError, match='num_robots'):
         make_controller([parse_software(BT_EXAMPLE)], num_robots=0)
+
+
+def test_only_software_that_reads_the_raw_sensors_needs_them_to_plan():
+    readings = floor_readings(0.5, 1, 2)[0]
+    tree, network = (make_controller([software], num_robots=2) for software in (
+        parse_software(BT_EXAMPLE), NeuralNetwork((0.5,) * 50)))
+    for controller in (tree, network):
+        controller.reset([1])
+    inputs = process_readings(readings, initial_input_state(1, 2), np.arange(2))[0]
+    assert tree.plan(None, inputs, 0).call is not None
+    with pytest.raises(ControllerError, match='reads the raw sensors'):
+        network.plan(None, inputs, 0)
+    assert network.plan(readings, inputs, 0).call is None
 
 
 @pytest.fixture(scope='module')

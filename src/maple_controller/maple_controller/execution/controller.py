@@ -134,20 +134,21 @@ def _network_plan(compiled: CompiledNetworks, readings: RawSensors, inputs: Modu
     return StepPlan(None, lambda _: (wheels, None))
 
 
-def _tree_plan(compiled: CompiledTrees, readings: RawSensors, inputs: ModuleInputs,
+def _tree_plan(compiled: CompiledTrees, readings: RawSensors | None, inputs: ModuleInputs,
                state: TreeState, draws: StepDraws, profile: ModuleProfile) -> StepPlan:
     call, new_state = plan_tick(compiled, inputs, state, draws, profile)
     return StepPlan(call, lambda output: (_ran(output).wheel_speeds_m_s, new_state))
 
 
-def _maple_tree_plan(compiled: CompiledMapleTrees, readings: RawSensors, inputs: ModuleInputs,
-                     state: MapleTreeState, draws: StepDraws, profile: ModuleProfile) -> StepPlan:
+def _maple_tree_plan(compiled: CompiledMapleTrees, readings: RawSensors | None,
+                     inputs: ModuleInputs, state: MapleTreeState, draws: StepDraws,
+                     profile: ModuleProfile) -> StepPlan:
     call, driver = plan_maple_tick(compiled, inputs, state, draws, profile)
     return StepPlan(call, lambda output: (
         _ran(output).wheel_speeds_m_s, finish_maple_tick(compiled, state, driver, _ran(output))))
 
 
-def _machine_plan(compiled: CompiledStateMachines, readings: RawSensors,
+def _machine_plan(compiled: CompiledStateMachines, readings: RawSensors | None,
                   inputs: ModuleInputs, state: MachineState, draws: StepDraws,
                   profile: ModuleProfile) -> StepPlan:
     call, current, entering = plan_step(compiled, inputs, state, draws, profile)
@@ -289,15 +290,18 @@ class BatchController:
                                                                    self._profile)
         return plan.finish(output)[0]
 
-    def plan(self, sensors: RawSensors, inputs: ModuleInputs, step: int) -> StepPlan:
+    def plan(self, sensors: RawSensors | None, inputs: ModuleInputs, step: int) -> StepPlan:
         """Plan one step as `control` does, up to the behaviours; `finish` stores the state.
 
         The caller runs the plan's call (alone, or concatenated with other batches' calls:
-        behaviours are elementwise over robots) and passes its output to `finish`.
+        behaviours are elementwise over robots) and passes its output to `finish`. The raw
+        sensors may be None for software that reads none (`reads_sensors` is False).
 
         Raises:
-            ControllerError: before `reset`.
+            ControllerError: before `reset`, or without sensors for software that reads them.
         """
+        if sensors is None and self.reads_sensors:
+            raise ControllerError('plan: this software reads the raw sensors; got None')
         keys, ids, input_state, state = self._started()
         draws = keys.at_step(step) if keys.streams else None
         plan = self._executor.plan(self._compiled, sensors, inputs, state, draws, self._profile)
@@ -393,8 +397,9 @@ class MixedController:
         inputs, input_state = process_readings(readings, input_state, ids)
         self._inputs = (ids, input_state)
         inputs = inputs.take(self._order)
-        plans = [controller.plan(_SensorsOf.of(readings, episodes), inputs.take(block),
-                                 int(step))
+        plans = [controller.plan(_SensorsOf.of(readings, episodes)
+                                 if controller.reads_sensors else None,
+                                 inputs.take(block), int(step))
                  for block, (episodes, controller) in zip(self._blocks, self._groups,
                                                           strict=True)]
         outputs = self._run_calls(inputs, [plan.call for plan in plans if plan.call is not None])
