@@ -117,27 +117,23 @@ def choose_transition(fired: BoolArray, keys: FloatArray, axis: int = -1) -> Int
     return np.where(fired.any(axis=axis), masked.argmin(axis=axis), NO_TRANSITION)
 
 
-def _state_rows(table: NDArray, current: IntArray) -> IntArray:
-    """Return the row of table[b, current[b, n]] in the table's (B * S, ...) reshape."""
-    return np.arange(current.shape[0])[:, None] * table.shape[1] + current
+def _state_rows(machines: CompiledStateMachines, current: IntArray) -> IntArray:
+    """Return the flat index of (b, current[b, n]) in the (B, S) state tables: (B, N).
 
-
-def _current_table(table: NDArray, current: IntArray) -> NDArray:
-    """Return table[b, current[b, n]] for every robot: (B, N, ...).
-
-    By `numpy.take` of flat rows: several times faster than indexing by (episode, state).
+    Tables are read by `numpy.take` of flat indices: several times faster than indexing by
+    (episode, state) arrays.
     """
-    return np.take(table.reshape(-1, *table.shape[2:]), _state_rows(table, current), axis=0)
+    return np.arange(current.shape[0])[:, None] * machines.num_transitions.shape[1] + current
 
 
-def _slot_table(table: NDArray, current: IntArray) -> NDArray:
-    """Return table[b, current[b, n], t] for every transition slot and robot: (T, B, N).
+def _slot_cells(machines: CompiledStateMachines, rows: IntArray) -> IntArray:
+    """Return the flat index of (b, current[b, n], t) in the (B, S, T) slot tables: (T, B, N).
 
     Slot-major, so that the passes over slots and robots broadcast the (B, N) inputs along
     whole contiguous (B, N) blocks (robot-major, numpy would loop over runs of T entries).
     """
-    slot_major = np.ascontiguousarray(table.reshape(-1, table.shape[-1]).T)
-    return np.take(slot_major, _state_rows(table, current), axis=1)
+    slots = machines.condition.shape[-1]
+    return rows * slots + np.arange(slots)[:, None, None]
 
 
 def fired_transitions(
@@ -180,15 +176,17 @@ def _slot_outcomes(
     draws: StepDraws, profile: ModuleProfile,
 ) -> tuple[BoolArray, FloatArray]:
     """Return `keyed_fired_transitions` slot-major: (T, B, N) fired and order keys."""
-    counts = _current_table(machines.num_transitions, state.current)
+    rows = _state_rows(machines, state.current)
+    counts = np.take(machines.num_transitions, rows)
     slots = np.arange(machines.condition.shape[-1])[:, None, None]
     tested = (slots < counts) & ~state.entering
     if not tested.any():
         return tested, np.full(tested.shape, np.inf)
     current = state.current
+    cells = _slot_cells(machines, rows)
     probability = condition_probability(
-        _slot_table(machines.condition, current), inputs, _slot_table(machines.p, current),
-        _slot_table(machines.w, current), profile)
+        np.take(machines.condition, cells), inputs, np.take(machines.p, cells),
+        np.take(machines.w, cells), profile)
     # Both streams' draws in one pass: the conditions' by state and slot, the order keys by slot.
     keys = np.stack([draws.keys_of(_CONDITION_STREAM), draws.keys_of(_ORDER_STREAM)])
     draw, order = uniform_from_step_keys(
@@ -225,8 +223,8 @@ def run_behaviours(
 def behaviour_call(machines: CompiledStateMachines, state: MachineState,
                    draws: StepDraws) -> BehaviourCall:
     """Return the (B, N) call of every robot's current behaviour (reset on entry steps)."""
-    return BehaviourCall(_current_table(machines.behaviour, state.current),
-                         _current_table(machines.parameter, state.current),
+    rows = _state_rows(machines, state.current)
+    return BehaviourCall(np.take(machines.behaviour, rows), np.take(machines.parameter, rows),
                          reset_behaviour_state(state.behaviour, state.entering),
                          draws.keys_of(_TURN_STREAM))
 
@@ -275,7 +273,6 @@ def plan_step(
     fired, keys = _slot_outcomes(machines, inputs, state, draws, profile)
     chosen = choose_transition(fired, keys, axis=0)
     moves = chosen != NO_TRANSITION
-    rows = _state_rows(machines.target, state.current)
-    slots = machines.target.shape[-1]
-    targets = np.take(machines.target.reshape(-1), rows * slots + np.maximum(chosen, 0))
+    rows = _state_rows(machines, state.current)
+    targets = np.take(machines.target, rows * machines.target.shape[-1] + np.maximum(chosen, 0))
     return behaviour_call(machines, state, draws), np.where(moves, targets, state.current), moves

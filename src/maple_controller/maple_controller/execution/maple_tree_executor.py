@@ -115,7 +115,8 @@ def plan_maple_tick(trees: CompiledMapleTrees, inputs: ModuleInputs, state: Mapl
     output and the driving branch into the new state.
     """
     driver = driving_branch(trees, state.memory, fired_conditions(trees, inputs, draws, profile))
-    rows, cells = _driver_rows(trees, driver), _driver_cells(trees, driver)
+    rows = _driver_rows(trees, driver)
+    cells = _driver_cells(rows)
     behaviour = state.behaviour
     call = BehaviourCall(np.take(trees.behaviour, rows), np.take(trees.parameter, rows),
                          BehaviourState(np.take(behaviour.turn_steps_left, cells),
@@ -129,12 +130,13 @@ def _driver_rows(trees: CompiledMapleTrees, driver: IntArray) -> IntArray:
     return np.arange(trees.num_episodes)[:, None] * (trees.sink + 1) + driver
 
 
-def _driver_cells(trees: CompiledMapleTrees, driver: IntArray) -> IntArray:
+def _driver_cells(rows: IntArray) -> IntArray:
     """Return the flat index of (b, driver[b, n], n) in the (B, K + 1, N) behaviour states.
 
-    Flat indices and `numpy.take`: several times faster than indexing by three arrays.
+    From the (B, N) `_driver_rows`. Flat indices and `numpy.take`: several times faster than
+    indexing by three arrays.
     """
-    return _driver_rows(trees, driver) * driver.shape[1] + np.arange(driver.shape[1])
+    return rows * rows.shape[1] + np.arange(rows.shape[1])
 
 
 def finish_maple_tick(trees: CompiledMapleTrees, state: MapleTreeState, driver: IntArray,
@@ -147,7 +149,7 @@ def finish_maple_tick(trees: CompiledMapleTrees, state: MapleTreeState, driver: 
         driver: (B, N) int64, from `plan_maple_tick`.
         output: the driver's behaviour output (its state for the next tick).
     """
-    cells = _driver_cells(trees, driver)
+    cells = _driver_cells(_driver_rows(trees, driver))
     turn_steps_left = state.behaviour.turn_steps_left.copy()
     turn_left = state.behaviour.turn_left.copy()
     turn_steps_left.reshape(-1)[cells] = output.state.turn_steps_left  # views of the copies
