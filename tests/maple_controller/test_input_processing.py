@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from maple_controller.input_processing import (
-    floor_value,
+    floor_from_counts,
+    ground_counts,
     initial_input_state,
     light_input,
     process_readings,
@@ -18,6 +19,11 @@ from maple_controller.reference_model import LABEL_ANGLES_RAD, SensorReadings
 from maple_controller.validation import ReadingsError
 
 BLACK, GRAY, WHITE = 0.0, 127.0 / 255.0, 1.0
+
+
+def floor_value(samples):
+    """The floor value of (..., 15) ground samples by the majority rule."""
+    return floor_from_counts(ground_counts(samples))
 
 
 def make_readings(batch=(1, 1), senders=2, proximity=None, light=None, ground=GRAY,

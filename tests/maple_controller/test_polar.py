@@ -12,7 +12,7 @@ from maple_controller.polar import (
     to_polar,
     unit_vectors,
     vector_sum,
-    wheel_speeds_from_vector,
+    wheel_pair_from_vector,
     wrap_signed,
     wrap_unsigned,
     wrap_unsigned_from_atan2,
@@ -52,6 +52,11 @@ def test_vector_sum_adds_readings_over_the_last_axis():
     angles = np.array([0.0, math.pi / 2, math.pi])
     x, y = vector_sum(values, unit_vectors(angles))
     np.testing.assert_allclose([x[0], y[0]], [1.0, 1.0])
+
+
+def wheel_speeds_from_vector(x, y, cos_floor=None):
+    """The (..., 2) [left, right] wheel speeds of `wheel_pair_from_vector`."""
+    return np.stack(wheel_pair_from_vector(x, y, cos_floor), axis=-1)
 
 
 # Facts a.0 worked cases: (vector angle in degrees, automode wheels, bt-2018 wheels) in m/s.

@@ -236,23 +236,18 @@ def push_ground(counts_history: FloatArray, ground: FloatArray) -> FloatArray:
     return history
 
 
-def floor_value(ground_samples: FloatArray) -> FloatArray:
-    """Return the floor value g by the 15-sample majority of facts b.
+def floor_from_counts(counts: FloatArray) -> FloatArray:
+    """Return the floor value g by the 15-sample majority of facts b, from `ground_counts`.
 
     More than 10 samples below 0.03 give black (0); otherwise more than 10 above 0.85 give
     white (1); otherwise gray (0.5). Both bounds are strict.
 
     Args:
-        ground_samples: (..., 15) float64 ground samples.
+        counts: (2, ...) float64 black and white `ground_counts` of the 15 samples.
 
     Returns:
         (...) float64 in {0, 0.5, 1}.
     """
-    return floor_from_counts(ground_counts(ground_samples))
-
-
-def floor_from_counts(counts: FloatArray) -> FloatArray:
-    """Return `floor_value` from the samples' (2, ...) black and white `ground_counts`."""
     black, white = counts > GROUND_MAJORITY_ABOVE
     return np.where(black, FLOOR_BLACK, np.where(white, FLOOR_WHITE, FLOOR_GRAY))
 

@@ -132,9 +132,9 @@ def vector_sum(values: ArrayLike, units: FloatArray) -> tuple[FloatArray, FloatA
     return x, y
 
 
-def wheel_speeds_from_vector(
+def wheel_pair_from_vector(
     x: ArrayLike, y: ArrayLike, cos_floor: float | None = None,
-) -> FloatArray:
+) -> tuple[FloatArray, FloatArray]:
     """Turn a robot-frame direction into wheel speeds (AutoMoDe's ComputeWheelsVelocityFromVector).
 
     Facts a.0: with theta the angle of the vector in [0, 2 pi], a target strictly on the left
@@ -151,15 +151,8 @@ def wheel_speeds_from_vector(
         cos_floor: lower bound of cos(theta), or None for no bound.
 
     Returns:
-        (..., 2) float64 [left, right] wheel speeds, m/s, in [-0.12, 0.12].
+        (left, right): two (...) float64 wheel speeds, m/s, in [-0.12, 0.12].
     """
-    return np.stack(wheel_pair_from_vector(x, y, cos_floor), axis=-1)
-
-
-def wheel_pair_from_vector(
-    x: ArrayLike, y: ArrayLike, cos_floor: float | None = None,
-) -> tuple[FloatArray, FloatArray]:
-    """Return `wheel_speeds_from_vector` as two (...) arrays, left and right (fewer copies)."""
     length, angle = to_polar(x, y)
     theta = wrap_unsigned_from_atan2(angle)
     cosine = np.cos(theta)
