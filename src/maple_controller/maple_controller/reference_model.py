@@ -63,30 +63,9 @@ AXLE_LENGTH_M = 0.053
 _WHEEL_SPEED_TOLERANCE_M_S = 1e-12  # rounding of (linear, angular) <-> (left, right)
 _MAX_DERIVED_WHEEL_SPEED_M_S = MAX_WHEEL_SPEED_M_S + _WHEEL_SPEED_TOLERANCE_M_S
 
-class ReadingsDimensions:
-    """B, N and S of a step's readings arrays: proximity (B, N, 8), rab_received (B, N, S)."""
-
-    proximity: FloatArray
-    rab_received: BoolArray
-
-    @property
-    def num_episodes(self) -> int:
-        """B, the number of episodes in the batch."""
-        return int(self.proximity.shape[0])
-
-    @property
-    def num_robots(self) -> int:
-        """N, the number of robots per episode in this batch value."""
-        return int(self.proximity.shape[1])
-
-    @property
-    def num_senders(self) -> int:
-        """S, the swarm size that range-and-bearing messages are indexed by."""
-        return int(self.rab_received.shape[2])
-
 
 @dataclass(frozen=True, eq=False)
-class SensorReadings(ReadingsDimensions):
+class SensorReadings:
     """What every robot of every episode senses in one control step (raw RM1.1).
 
     Range-and-bearing messages are indexed by sender: `rab_received[b, i, j]` says robot i of
@@ -113,6 +92,21 @@ class SensorReadings(ReadingsDimensions):
     rab_received: BoolArray
     rab_range_cm: FloatArray
     rab_bearing_rad: FloatArray
+
+    @property
+    def num_episodes(self) -> int:
+        """B, the number of episodes in the batch."""
+        return int(self.proximity.shape[0])
+
+    @property
+    def num_robots(self) -> int:
+        """N, the number of robots per episode in this batch value."""
+        return int(self.proximity.shape[1])
+
+    @property
+    def num_senders(self) -> int:
+        """S, the swarm size that range-and-bearing messages are indexed by."""
+        return int(self.rab_received.shape[2])
 
     def __post_init__(self) -> None:
         """Validate and freeze every array."""
