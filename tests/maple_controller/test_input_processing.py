@@ -10,6 +10,7 @@ from maple_controller.input_processing import (
     ground_counts,
     initial_input_state,
     light_input,
+    MODULE_INPUT_FIELDS,
     process_readings,
     proximity_input,
     RAB_BUFFER_STEPS,
@@ -17,6 +18,7 @@ from maple_controller.input_processing import (
 )
 from maple_controller.reference_model import LABEL_ANGLES_RAD, SensorReadings
 from maple_controller.validation import ReadingsError
+from support.readings import synthetic_readings
 
 BLACK, GRAY, WHITE = 0.0, 127.0 / 255.0, 1.0
 
@@ -255,3 +257,16 @@ def test_inputs_can_be_gathered_for_a_subset_of_robots():
         make_readings(batch=(2, 3)), initial_input_state(2, 3), np.arange(3))
     subset = inputs.take(np.array([[True, False, True], [False, False, True]]))
     assert subset.floor.shape == (3,) and subset.neighbour_count.shape == (3,)
+
+
+@pytest.mark.parametrize('index', [np.array([3, 0, 0, 2]), np.array([-1]),
+                                   np.array([1, 2], dtype=np.uint64), np.array(2),
+                                   np.array([[1, 3], [0, 0]])])
+def test_an_integer_index_selects_episodes_as_numpy_indexing_does(index):
+    readings = synthetic_readings(5, 4, 3, 1)[0]
+    inputs, _ = process_readings(readings, initial_input_state(4, 3), np.arange(3))
+    taken = inputs.take(index)
+    for name in MODULE_INPUT_FIELDS:
+        expected, got = getattr(inputs, name)[index], getattr(taken, name)
+        assert (got.shape, got.dtype) == (expected.shape, expected.dtype)
+        assert got.tobytes() == expected.tobytes()

@@ -128,7 +128,14 @@ class ModuleInputs:
     attraction_y: FloatArray
 
     def take(self, index: ArrayLike | tuple[ArrayLike, ...]) -> ModuleInputs:
-        """Return the inputs of the robots selected by a numpy index (mask or integer arrays)."""
+        """Return the inputs of the robots selected by a numpy index (mask or integer arrays).
+
+        One integer array selects along the first axis by `numpy.take` (several times faster
+        than fancy indexing, with the same result).
+        """
+        if isinstance(index, np.ndarray) and index.dtype.kind in 'iu':
+            return ModuleInputs(*(getattr(self, name).take(index, axis=0)
+                                  for name in MODULE_INPUT_FIELDS))
         return ModuleInputs(*(getattr(self, name)[index] for name in MODULE_INPUT_FIELDS))
 
 

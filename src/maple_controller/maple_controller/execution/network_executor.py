@@ -62,7 +62,7 @@ def network_inputs(readings: RawSensors, inputs: ModuleInputs) -> FloatArray:
     batch = np.shape(inputs.attraction_x)
     network_input = np.empty((NUM_INPUTS, *batch))
     for start, raw in ((0, readings.proximity), (8, readings.light), (16, readings.ground)):
-        network_input[start:start + raw.shape[-1]] = np.moveaxis(raw, -1, 0)
+        network_input[start:start + raw.shape[-1]] = raw.transpose(2, 0, 1)
     network_input[19] = squashed_neighbour_count(inputs.neighbour_count)
     np.maximum(0.0, inputs.attraction_x * _PROJECTION_COS + inputs.attraction_y * _PROJECTION_SIN,
                out=network_input[20:])
@@ -87,7 +87,7 @@ def network_wheel_speeds(networks: CompiledNetworks, network_input: FloatArray) 
         activation = activation + term
     with np.errstate(over='ignore'):
         output = 1.0 / (1.0 + np.exp(-activation))
-    return np.moveaxis(2.0 * MAX_WHEEL_SPEED_M_S * output - MAX_WHEEL_SPEED_M_S, 0, -1)
+    return (2.0 * MAX_WHEEL_SPEED_M_S * output - MAX_WHEEL_SPEED_M_S).transpose(1, 2, 0)
 
 
 def step_networks(networks: CompiledNetworks, readings: RawSensors,
