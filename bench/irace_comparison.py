@@ -234,6 +234,8 @@ class DesignPair:
 
     `ours_seconds` and `irace_seconds` are None for a pair entered from an older table that
     kept only the total wall time; such pairs count for quality, not for the time ratio.
+    `ours_best` and `irace_best` (our software string, irace's command line) are None in the
+    lines written before they were kept.
     """
 
     problem: str
@@ -243,6 +245,8 @@ class DesignPair:
     irace: float
     ours_seconds: float | None
     irace_seconds: float | None
+    ours_best: str | None = None
+    irace_best: str | None = None
 
     @property
     def key(self) -> tuple[str, int, int]:
@@ -302,11 +306,12 @@ def compare(name: str, problem: object, budget: int, seeds: Sequence[int],
     for seed in seeds:
         pair = done.get((name, budget, seed))
         if pair is None:
-            best, ours_seconds = problem.ours(budget, seed)
-            ours = problem.quality(best)
-            best, irace_seconds = harness.run(problem.grammar, budget, seed, problem.evaluate)
-            pair = DesignPair(name, budget, seed, ours, problem.quality(best), ours_seconds,
-                              irace_seconds)
+            ours_best, ours_seconds = problem.ours(budget, seed)
+            ours = problem.quality(ours_best)
+            irace_best, irace_seconds = harness.run(problem.grammar, budget, seed,
+                                                    problem.evaluate)
+            pair = DesignPair(name, budget, seed, ours, problem.quality(irace_best),
+                              ours_seconds, irace_seconds, ours_best, irace_best)
             append_journal(journal, pair)
         pairs.append(pair)
         print(f'{name} budget {budget} seed {seed}: ours {pair.ours:.4g}, '
