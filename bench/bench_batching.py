@@ -8,8 +8,9 @@ evaluations on one task are its calls. Every
 call is then run again on one pool of `--jobs` workers, cut into batches both ways, taking
 turns call by call (`--repeats` times), in wall time:
 
-1. `balanced_batch_size` as it is: equal batches, as few per worker as the limit of 16 allows;
-2. the earlier cut: batches of min(16, ceil(n / jobs)), the last one holding the rest.
+1. `balanced_batch_size` as it is: equal batches, as few per worker as the batch limit
+   (`DEFAULT_BATCH_SIZE`) allows;
+2. the earlier cut: batches of min(limit, ceil(n / jobs)), the last one holding the rest.
 
 Both must give the journal's scores. Prints the wall time of each, overall and by call size.
 """

@@ -69,7 +69,6 @@ ROOT = Path(__file__).resolve().parents[1]
 R_SCRIPT = ROOT / 'bench' / 'irace_race.R'
 RESULTS = ROOT / 'bench' / 'results' / 'irace.md'
 SIGNIFICANCE = 0.05
-BATCH_SIZE = 16
 
 SYNTHETIC_PARAMETERS = """\
 # a noisy function with its optimum at x1 7.3, x2 2.1, n 17, kind b, y 0.4 (true cost 0)
@@ -125,7 +124,7 @@ class MissionProblem:
         """Minus the score of each experiment's episode at the design sub-steps."""
         specs = [EpisodeSpec(self.mission, seed, self._software(text), 'automode',
                              DESIGN_SUBSTEPS) for seed, text in experiments]
-        return [-r.score for r in self.pool.run(specs, batch_size=BATCH_SIZE)]
+        return [-r.score for r in self.pool.run(specs)]
 
     def _software(self, text: str) -> str:
         configuration = configuration_from_command_line(self.method.space, text)
@@ -146,7 +145,7 @@ class MissionProblem:
         software = best if ours else self._software(best)
         specs = [EpisodeSpec(self.mission, task.seed, software, 'automode')
                  for task in post_evaluation_tasks(self.post_eval)]
-        return float(np.mean([r.score for r in self.pool.run(specs, batch_size=BATCH_SIZE)]))
+        return float(np.mean([r.score for r in self.pool.run(specs)]))
 
 
 @dataclass

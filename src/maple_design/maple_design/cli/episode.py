@@ -1,7 +1,7 @@
 """`ros2 run maple_design episode`: run control software on a mission over many seeds, scored.
 
 ros2 run maple_design episode --mission foraging --software "--fsm-config ..." --seeds 1-100
-[--jobs 2] [--profile automode] [--batch-size 16] [--substeps 10] [--record DIR] [--json]
+[--jobs 2] [--profile automode] [--batch-size 64] [--substeps 10] [--record DIR] [--json]
 [--render out.png]
 
 --render draws the episode of the first seed (batch path): the arena, floor and light, the

@@ -58,6 +58,7 @@ from maple_design.design.run_folder import (
 )
 from maple_design.episodes.batch_runner import EpisodeError, run_batch
 from maple_design.episodes.missions import cached_mission
+from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
 from maple_design.episodes.spec import EpisodeSpec
 from maple_design.episodes.summary import ScoreSummary
 from maple_design.methods.evostick import EvolutionError
@@ -82,10 +83,11 @@ def parser() -> argparse.ArgumentParser:
     commands.add_argument('--budget', type=int, default=5000, help='simulation runs')
     commands.add_argument('--seed', type=int, default=1, help='the run seed')
     commands.add_argument('--jobs', type=int, default=1, help='worker processes')
-    commands.add_argument('--batch-size', type=int, default=16, help='episodes per batch')
+    commands.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE,
+                          help=f'episodes per batch at most (default {DEFAULT_BATCH_SIZE})')
     commands.add_argument('--lookahead', type=int,
                           help='top up a race step that runs fewer episodes to this many with '
-                          'the runs it foresees (default: jobs x batch size; 0: off; the '
+                          'the runs it foresees (default: 32 per job; 0: off; the '
                           'results are the same)')
     commands.add_argument('--out', type=Path, help='the run folder (default runs/...)')
     commands.add_argument('--resume', type=Path, help='finish the run in this folder')
@@ -120,9 +122,9 @@ def backend_options(args: argparse.Namespace) -> BackendOptions:
 
 
 def lookahead_of(args: argparse.Namespace) -> int:
-    """The episodes a race step is topped up to: --lookahead, or one batch per worker."""
+    """The episodes a race step is topped up to: --lookahead, or 32 per worker."""
     if args.lookahead is None:
-        return default_lookahead(args.jobs, args.batch_size)
+        return default_lookahead(args.jobs)
     return args.lookahead
 
 

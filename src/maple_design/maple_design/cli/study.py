@@ -23,7 +23,7 @@ from maple_controller.allocator import keep_freed_memory
 from maple_design.cli import race
 from maple_design.design.run_folder import DESIGN_SUBSTEPS, RunConfig
 from maple_design.episodes.batch_runner import EpisodeError
-from maple_design.episodes.process_pool import EpisodePool
+from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE, EpisodePool
 from maple_design.episodes.spec import EpisodeSpec
 from maple_design.studies.execution import (
     create_study_folder,
@@ -59,7 +59,8 @@ def parser() -> argparse.ArgumentParser:
     commands.add_argument('--scale', default='quick', help='paper, quick or tiny')
     commands.add_argument('--missions', nargs='+', help=f'default: {" ".join(MISSIONS)}')
     commands.add_argument('--jobs', type=int, default=1, help='worker processes')
-    commands.add_argument('--batch-size', type=int, default=16, help='episodes per batch')
+    commands.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE,
+                          help=f'episodes per batch at most (default {DEFAULT_BATCH_SIZE})')
     commands.add_argument('--out', type=Path, help='the study folder (default studies/...)')
     commands.add_argument('--resume', type=Path, help='finish the study in this folder')
     commands.add_argument('--dry-run', action='store_true',

@@ -88,9 +88,15 @@ def method_for_run(config: RunConfig) -> DesignMethod:
     return dataclasses.replace(method, grammar=text)
 
 
-def default_lookahead(jobs: int, batch_size: int) -> int:
-    """The episodes a small race step is topped up to by default: one batch per worker."""
-    return jobs * batch_size
+LOOKAHEAD_PER_WORKER = 32
+"""Episodes per worker a small race step is topped up to by default. More foreseen runs make a
+step dearer and are used less often: a 5000-run design took the least time with 32 per worker
+(of 16, 32 and 64 tried; README, "Lookahead")."""
+
+
+def default_lookahead(jobs: int) -> int:
+    """The episodes a small race step is topped up to by default: 32 per worker."""
+    return jobs * LOOKAHEAD_PER_WORKER
 
 
 class DesignRun:

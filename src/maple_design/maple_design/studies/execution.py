@@ -25,7 +25,7 @@ from maple_design.design.design_run import POST_EVALUATION_CANDIDATE, post_evalu
 from maple_design.design.evaluation import EpisodeSetup, Evaluee, JournaledEvaluator
 from maple_design.design.journal import Journal
 from maple_design.design.run_folder import create_run_folder, RunConfig, RunFolderError
-from maple_design.episodes.process_pool import EpisodePool
+from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE, EpisodePool
 from maple_design.studies.plans import (
     DesignPlan,
     PlanError,
@@ -172,7 +172,7 @@ def best_software(run: Path) -> str:
 
 
 def assess_in_pseudo_reality(plan: StudyPlan, folder: Path, pool: EpisodePool,
-                             announce: Announce, batch_size: int = 16) -> None:
+                             announce: Announce, batch_size: int = DEFAULT_BATCH_SIZE) -> None:
     """Score every design's best in pseudo-reality on its simulation assessment seeds."""
     if PSEUDO_REALITY not in plan.environments:
         return
@@ -190,7 +190,7 @@ def pseudo_reality_config(plan: StudyPlan, folder: Path, design: DesignPlan) -> 
 
 
 def pseudo_reality_scores(plan: StudyPlan, folder: Path, design: DesignPlan,
-                          pool: EpisodePool, batch_size: int = 16) -> list[float]:
+                          pool: EpisodePool, batch_size: int = DEFAULT_BATCH_SIZE) -> list[float]:
     """Return the best's pseudo-reality scores, running those not journaled yet."""
     run = design_folder(folder, design)
     config = pseudo_reality_config(plan, folder, design)
@@ -206,7 +206,7 @@ def pseudo_reality_scores(plan: StudyPlan, folder: Path, design: DesignPlan,
 
 
 def run_study(plan: StudyPlan, folder: Path, runner: DesignRunner, pool: EpisodePool,
-              announce: Announce, batch_size: int = 16) -> None:
+              announce: Announce, batch_size: int = DEFAULT_BATCH_SIZE) -> None:
     """Run (or finish) every design of `plan` in `folder`, then the pseudo-reality assessment."""
     run_designs(plan, folder, runner, announce)
     assess_in_pseudo_reality(plan, folder, pool, announce, batch_size)
