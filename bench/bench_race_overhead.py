@@ -40,11 +40,11 @@ def timed_design(config: RunConfig, pool: LocalBackend, folder: Path,
                  ) -> tuple[DesignOutcome, Journal, float]:
     """Run the design of `config` as `race` does; return outcome, open journal, wall seconds.
 
-    `lookahead` defaults to `race`'s: one batch per worker.
+    `lookahead` defaults to `race`'s: 32 per worker.
     """
     journal = Journal(folder / 'journal.sqlite', config.identity())
     if lookahead is None:
-        lookahead = default_lookahead(pool.jobs, batch_size)
+        lookahead = default_lookahead(pool.jobs)
     run = DesignRun(config, journal, pool, batch_size, lambda count, status: None, lookahead)
     start = time.monotonic()
     outcome = run.run()

@@ -4,9 +4,12 @@ episodes into different batches keeps their scores."""
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import pytest
 
 from maple_design.design.design_run import default_lookahead
+from maple_design.design.run_folder import RunConfig
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
 from support.bench_modules import bench_module
 
@@ -31,3 +34,29 @@ def test_cutting_sampled_episodes_differently_keeps_their_scores():
         _, whole = bench.cut_cost(specs, 3)
         _, single = bench.cut_cost(specs, 1)
         assert whole == single
+
+
+def test_a_timed_design_takes_race_s_lookahead_unless_given(monkeypatch, tmp_path):
+    made = []
+
+    class RecordedRun:
+        def __init__(self, config, journal, pool, batch_size, progress, lookahead):
+            made.append((batch_size, lookahead))
+            self.evaluator = SimpleNamespace(foreseen=0)
+
+        def run(self):
+            return 'outcome'
+
+    class TwoJobs:
+        jobs = 2
+
+    config = RunConfig('maple', 'foraging', 5000, 1, post_eval=0, record_count=0)
+    with bench_module('bench_race_overhead') as bench:
+        monkeypatch.setattr(bench, 'DesignRun', RecordedRun)
+        for k, lookahead in enumerate((None, 7)):
+            folder = tmp_path / str(k)
+            folder.mkdir()
+            outcome, journal, _ = bench.timed_design(config, TwoJobs(), folder, lookahead)
+            journal.close()
+            assert outcome == 'outcome'
+    assert made == [(DEFAULT_BATCH_SIZE, default_lookahead(2)), (DEFAULT_BATCH_SIZE, 7)]
