@@ -11,7 +11,7 @@ Measured side by side in one run, on one pool of `--jobs` worker processes:
    then the same without lookahead), and every run must journal the same evaluations;
 2. the very episodes it ran (every journaled training evaluation: software, seed, sub-steps),
    run again by the same pool in one call, as `episode` runs a list of seeds, once per batch
-   limit of 1: episodes per second; their scores must equal the journal's.
+   limit the design runs used: episodes per second; their scores must equal the journal's.
 
 The ratio of 1 to 2 (at the same batch limit) is the race's throughput as a fraction of bare
 episode throughput; the target is at least 85 %. The design run's wall time is also the
