@@ -4,10 +4,9 @@ A step of a batch (the controller's input processing, the simulator's sensors) a
 frees arrays of a few hundred kB: a 64-episode batch's messages are 20 senders x 2 x 1 280
 float64. glibc's malloc adapts its thresholds as a process runs: such an array may be mapped
 afresh, or the free top of the heap handed back to the system, at any step, and the next step
-then faults its pages in again. On the mixed 64 x 20 batch of `bench_mixed_controller.py`
-that is about 150 page faults per control step, a tenth of the controller's time. Fixed
-thresholds keep arrays up to `MMAP_THRESHOLD_BYTES` in the heap, and up to
-`TRIM_THRESHOLD_BYTES` of free heap in the process.
+then faults its pages in again, at a cost `bench/bench_mixed_controller.py --glibc-defaults`
+shows (docs/benchmarks.md). Fixed thresholds keep arrays up to `MMAP_THRESHOLD_BYTES` in the
+heap, and up to `TRIM_THRESHOLD_BYTES` of free heap in the process.
 
 The setting is process-wide, so no library import makes it: the project's entry points do
 (the episode, race and study commands, their worker processes, and the benches).

@@ -90,8 +90,8 @@ def method_for_run(config: RunConfig) -> DesignMethod:
 
 LOOKAHEAD_PER_WORKER = 32
 """Episodes per worker a small race step is topped up to by default. More foreseen runs make a
-step dearer and are used less often: a 5000-run design took the least time with 32 per worker
-(of 16, 32 and 64 tried; README, "Lookahead")."""
+step dearer and are used less often, fewer leave batches unfilled; this is the balance
+`bench/bench_race_overhead.py` found (docs/benchmarks.md, docs/commands.md)."""
 
 
 def default_lookahead(jobs: int) -> int:

@@ -17,9 +17,9 @@ from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
 
 DEFAULT_BATCH_SIZE = 64
 """Episodes a worker steps together at most. A batch's step has a fixed cost (a few hundred numpy
-calls) beside each episode's own: 128 sampled Maple foraging episodes cost 0.20 s of CPU each in
-batches of 16, 0.15 s in batches of 64 (`bench/bench_batch_limit.py`). Larger batches gain less
-and make a race's small steps, which cannot fill them, no cheaper (README, "Design runs")."""
+calls) beside each episode's own, so larger batches are cheaper per episode; beyond this limit
+they gain little and make a race's small steps, which cannot fill them, no cheaper
+(`bench/bench_batch_limit.py`, docs/benchmarks.md)."""
 ProgressCallback = Callable[[int], None]
 """Called with the number of episodes just finished."""
 
