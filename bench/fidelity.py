@@ -3,7 +3,7 @@
 Run: `ros2_ws/enter python bench/fidelity.py [--seeds 1-30] [--jobs 1] [--out FILE]`, or
 `... --windows 10` for the window study below.
 
-For each case of `../shared/reference/argos-fidelity-public.json` (ARGoS3 scores on seeds
+For each case of `tests/data/argos-fidelity-public.json` (ARGoS3 scores on seeds
 1-30; read the .md beside it), the case's control software runs on the case's mission and
 module profile through the batch path `episode` uses (`run_episodes`), on 30 seeds of ours.
 A case passes when a two-sided Wilcoxon rank-sum test does not tell the two samples apart at
@@ -34,7 +34,7 @@ from maple_design.episodes.process_pool import run_episodes
 from maple_design.episodes.spec import EpisodeSpec
 
 ROOT = Path(__file__).resolve().parents[1]
-REFERENCE = ROOT.parent / 'shared' / 'reference' / 'argos-fidelity-public.json'
+REFERENCE = ROOT / 'tests' / 'data' / 'argos-fidelity-public.json'
 RESULTS = ROOT / 'bench' / 'results' / 'fidelity.md'
 WINDOW_RESULTS = ROOT / 'bench' / 'results' / 'fidelity-windows.md'
 SIGNIFICANCE = 0.05

@@ -4,7 +4,7 @@ Run: `ros2_ws/enter python bench/substep_study.py [--seeds 1-100] [--jobs 2]
 [--substeps 1 2 5 10] [--out bench/results/substeps.md]`.
 
 The two dummy control softwares of SPEC section 4 (the reference's, as in
-`../shared/reference/argos-fidelity-public.json`: foraging = exploration; aggregation =
+`tests/data/argos-fidelity-public.json`: foraging = exploration; aggregation =
 exploration until black floor, then stop), and Chocolate's example of the fidelity set as a
 designed software, play the same seeds at each sub-step count through the batch path
 `episode` uses. Each distribution is compared with the one at 10 sub-steps (the reference's)

@@ -19,8 +19,7 @@ from maple_design.race.statistics import (
     wilcoxon_signed_rank,
 )
 
-GOLDEN = (Path(__file__).resolve().parents[2].parent / 'shared' / 'reference' / 'irace-golden'
-          / 'friedman.json')
+GOLDEN = Path(__file__).resolve().parents[1] / 'data' / 'irace-golden' / 'friedman.json'
 
 
 def golden_entries():
