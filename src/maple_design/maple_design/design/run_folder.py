@@ -23,9 +23,9 @@ from maple_sim.physics.space import DEFAULT_SUBSTEPS
 CONFIG_FILE = 'config.json'
 DESIGN_SUBSTEPS = 2
 """Physics sub-steps of a design's training episodes: the sub-step study
-(`bench/substep_study.py`, `bench/results/substeps.md`) finds the dummies' score distributions
-at 2 sub-steps indistinguishable from the reference's 10. The best's post-evaluation, its
-recordings and study assessments play the reference's 10."""
+(`experiments/substep_study.py`, `experiments/results/substeps.md`) finds the dummies' score
+distributions at 2 sub-steps indistinguishable from the reference's 10. The best's
+post-evaluation, its recordings and study assessments play the reference's 10."""
 
 
 class RunFolderError(ValueError):

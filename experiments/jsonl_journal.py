@@ -1,6 +1,6 @@
-"""A bench's resumable journal: one JSON line per finished record (a frozen dataclass).
+"""An experiment's resumable journal: one JSON line per finished record (a frozen dataclass).
 
-Shared by the benches whose units take minutes (`irace_comparison`, `design_quality`): each unit
+Shared by the experiments whose units take minutes (`irace_comparison`, `design_quality`): each unit
 is appended as it ends, and a rerun reads the file back and skips the units it holds.
 """
 
@@ -21,7 +21,7 @@ def read_records(path: Path | None, record: Callable[..., Record],
     """Return the records a journal holds, by key (none without one or before its first line).
 
     Raises:
-        SystemExit: `owner` (the bench), the file, the line and `what` it should have held.
+        SystemExit: `owner` (the experiment), the file, the line and `what` it should have held.
     """
     if path is None or not path.exists():
         return {}

@@ -1,18 +1,18 @@
-"""The fidelity bench (bench/fidelity.py) still runs: one reference case on a few seeds."""
+"""The fidelity experiment (experiments/fidelity.py) still runs: one reference case on a few seeds."""
 
 from __future__ import annotations
 
 import pytest
 
 from maple_controller.software.automode_string import parse_software
-from support.bench_modules import bench_module
+from support.bench_modules import experiment_module
 
 SEEDS = (1, 2, 3)
 
 
 @pytest.fixture(scope='module')
 def fidelity():
-    with bench_module('fidelity') as module:
+    with experiment_module('fidelity') as module:
         yield module
 
 
@@ -24,7 +24,7 @@ def test_the_six_reference_cases_load_and_their_software_parses(fidelity):
         parse_software(case.software)
 
 
-def test_one_case_runs_through_the_benchs_function_and_is_tabled(fidelity):
+def test_one_case_runs_through_the_experiments_function_and_is_tabled(fidelity):
     case = next(c for c in fidelity.load_cases() if c.name == 'bt-dummy-aggregation')
     result = fidelity.run_case(case, SEEDS)
     assert len(result.scores) == len(SEEDS)

@@ -1,7 +1,7 @@
-# irace 3.5 itself, for bench/irace_comparison.py: races a parameter file with the
+# irace 3.5 itself, for experiments/irace_comparison.py: races a parameter file with the
 # experiments of every race step sent to the Python harness over a localhost socket.
 #
-# Rscript bench/irace_race.R PORT PARAMETER_FILE BUDGET SEED EXEC_DIR
+# Rscript experiments/irace_race.R PORT PARAMETER_FILE BUDGET SEED EXEC_DIR
 #
 # Protocol (one line each): we send the count n, then n lines "instance<TAB>seed<TAB>command
 # line"; the harness answers n costs. At the end we send "BEST" and the best's command line.

@@ -1,6 +1,6 @@
 """Check our simulator against the ARGoS3 reference scores of six control softwares (issue 5).
 
-Run: `ros2_ws/enter python bench/fidelity.py [--seeds 1-30] [--jobs 1] [--out FILE]`, or
+Run: `ros2_ws/enter python experiments/fidelity.py [--seeds 1-30] [--jobs 1] [--out FILE]`, or
 `... --windows 10` for the window study below.
 
 For each case of `tests/data/argos-fidelity-public.json` (ARGoS3 scores on seeds
@@ -8,12 +8,12 @@ For each case of `tests/data/argos-fidelity-public.json` (ARGoS3 scores on seeds
 module profile through the batch path `episode` uses (`run_episodes`), on 30 seeds of ours.
 A case passes when a two-sided Wilcoxon rank-sum test does not tell the two samples apart at
 95 % and the medians are within 0.05 (aggregation) or max(1, 10 % of the ARGoS median)
-(foraging). The Markdown table is printed and written to `bench/results/fidelity.md`.
+(foraging). The Markdown table is printed and written to `experiments/results/fidelity.md`.
 
 One set of 30 seeds can fail by chance: a faithful simulator fails each case's test on about
 5 % of seed sets. `--windows K` runs our seeds 1 .. 30 K and judges each of the K consecutive
 sets of 30 seeds on its own, and all of them pooled (more power against a real difference);
-the table goes to `bench/results/fidelity-windows.md`.
+the table goes to `experiments/results/fidelity-windows.md`.
 """
 
 from __future__ import annotations
@@ -35,8 +35,8 @@ from maple_design.episodes.spec import EpisodeSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / 'tests' / 'data' / 'argos-fidelity-public.json'
-RESULTS = ROOT / 'bench' / 'results' / 'fidelity.md'
-WINDOW_RESULTS = ROOT / 'bench' / 'results' / 'fidelity-windows.md'
+RESULTS = ROOT / 'experiments' / 'results' / 'fidelity.md'
+WINDOW_RESULTS = ROOT / 'experiments' / 'results' / 'fidelity-windows.md'
 SIGNIFICANCE = 0.05
 """A p-value below this tells the two distributions apart (the 95 % test)."""
 AGGREGATION_MEDIAN_TOLERANCE = 0.05
@@ -194,7 +194,7 @@ def parse_arguments(argv: Sequence[str]) -> argparse.Namespace:
     commands.add_argument('--windows', type=int, help='the window study: this many sets of 30 '
                           'seeds (seeds 1 .. 30 K), each judged on its own, and pooled')
     commands.add_argument('--out', type=Path, help='Markdown file to write (default '
-                          'bench/results/fidelity.md, or fidelity-windows.md)')
+                          'experiments/results/fidelity.md, or fidelity-windows.md)')
     return commands.parse_args(argv)
 
 

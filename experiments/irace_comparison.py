@@ -1,8 +1,8 @@
 """Our Iterated F-race against irace 3.5 itself, on the same problems and budgets (issue 6).
 
-Run: `ros2_ws/enter python bench/irace_comparison.py [--problems synthetic mission]
+Run: `ros2_ws/enter python experiments/irace_comparison.py [--problems synthetic mission]
 [--budgets 1000 5000] [--seeds 1-10] [--method maple] [--mission foraging] [--jobs 2]
-[--post-eval 50] [--out bench/results/irace.md] [--journal FILE.jsonl]`. Needs Debian's
+[--post-eval 50] [--out experiments/results/irace.md] [--journal FILE.jsonl]`. Needs Debian's
 `r-cran-irace` (3.5): `apt-get install r-cran-irace`.
 
 With `--journal`, every design pair is appended to the file (one JSON line) as it ends, and a
@@ -10,7 +10,7 @@ pair the file already holds is not run again: an interrupted comparison resumes 
 stopped, and a table can grow seed by seed over several runs. The table is made from the
 journal's pairs of the requested problems, budgets and seeds.
 
-irace runs in Rscript (`bench/irace_race.R`) with a `targetRunnerParallel` that sends every race
+irace runs in Rscript (`experiments/irace_race.R`) with a `targetRunnerParallel` that sends every race
 step's experiments here over a localhost socket; they are answered by the same evaluation our
 race uses, so the two optimisers differ only in how they race and sample:
 
@@ -41,6 +41,7 @@ import sys
 import tempfile
 import time
 
+import _bench_path  # noqa: F401 (puts bench/ on the path for bench_race_overhead)
 from bench_race_overhead import timed_design
 from jsonl_journal import append_record, read_records
 import numpy as np
@@ -66,8 +67,8 @@ from maple_design.race.parameter_space import ParameterSpace
 from maple_design.race.settings import Settings
 
 ROOT = Path(__file__).resolve().parents[1]
-R_SCRIPT = ROOT / 'bench' / 'irace_race.R'
-RESULTS = ROOT / 'bench' / 'results' / 'irace.md'
+R_SCRIPT = ROOT / 'experiments' / 'irace_race.R'
+RESULTS = ROOT / 'experiments' / 'results' / 'irace.md'
 SIGNIFICANCE = 0.05
 
 SYNTHETIC_PARAMETERS = """\

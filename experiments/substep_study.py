@@ -1,7 +1,7 @@
 """The sub-step study (issue 3): how few physics sub-steps per control step keep the scores?
 
-Run: `ros2_ws/enter python bench/substep_study.py [--seeds 1-100] [--jobs 2]
-[--substeps 1 2 5 10] [--out bench/results/substeps.md]`.
+Run: `ros2_ws/enter python experiments/substep_study.py [--seeds 1-100] [--jobs 2]
+[--substeps 1 2 5 10] [--out experiments/results/substeps.md]`.
 
 The two dummy control softwares of SPEC section 4 (the reference's, as in
 `tests/data/argos-fidelity-public.json`: foraging = exploration; aggregation =
@@ -33,7 +33,7 @@ from maple_design.episodes.process_pool import run_episodes
 from maple_design.episodes.spec import EpisodeSpec
 
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / 'bench' / 'results' / 'substeps.md'
+RESULTS = ROOT / 'experiments' / 'results' / 'substeps.md'
 REFERENCE_SUBSTEPS = 10
 SIGNIFICANCE = 0.05
 THROUGHPUT_EPISODES = 16

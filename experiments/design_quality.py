@@ -1,6 +1,6 @@
 """Design quality of two design cells on one mission, medians over designs (issue 6, Study 2).
 
-Run: `ros2_ws/enter python bench/design_quality.py --mission aggregation
+Run: `ros2_ws/enter python experiments/design_quality.py --mission aggregation
 --cells maple:1000 chocolate:1350 [--seeds 1-10] [--jobs 2] [--post-eval 50]
 [--journal FILE.jsonl] [--out FILE.md]`.
 
