@@ -15,7 +15,7 @@ Measured side by side in one run, on the same pre-generated synthetic readings (
 1. `make_controller(...)` (a `MixedController`: one vectorised sub-batch per kind), stepped
    on the (B, N) readings; trees of Maple's own structure run `maple_tree_executor`'s short
    tick (each kind's row of Maple trees also times them by the general tick);
-2. `object_interpreter.ObjectSwarm`: every robot with its own input processing, its own
+2. `oracles.object_interpreter.ObjectSwarm`: every robot with its own input processing, its own
    object graph (tree nodes, PFSM states and transitions, or network) and its own keyed
    draws, stepped robot by robot on its own readings (split from the batch beforehand, as a
    robot receives them, so neither path pays for building its input).
@@ -41,9 +41,9 @@ from functools import partial
 import gc
 import time
 
-from bench_controller import CHOCOLATE_PFSM, MAPLE_TREE, synthetic_readings
+import _oracle_path  # noqa: F401 (puts tests/ on the path for oracles)
+from bench_controller import CHOCOLATE_PFSM, MAPLE_TREE
 import numpy as np
-from object_interpreter import ObjectSwarm, robot_readings, RobotReading, RobotSenses
 
 from maple_controller.allocator import keep_freed_memory
 from maple_controller.execution.compiled import compile_trees
@@ -59,6 +59,8 @@ from maple_controller.software.state_machine import StateMachine
 from maple_design.methods.evostick import initial_weights
 from maple_design.methods.methods import method_by_name
 from maple_design.race.sampling import sample_uniform
+from oracles.object_interpreter import ObjectSwarm, robot_readings, RobotReading, RobotSenses
+from oracles.scalar_controller import synthetic_readings
 
 NUM_EPISODES = 64
 NUM_ROBOTS = 20

@@ -18,7 +18,7 @@ from maple_controller.randomness import SeedError
 from maple_controller.reference_model import SensorReadings
 from maple_controller.software.automode_string import parse_software
 from maple_controller.software.neural_network import NeuralNetwork
-from support.bench_modules import bench_module
+from oracles.scalar_controller import run_scalar
 from support.readings import synthetic_readings
 from support.software import any_maple_trees, general_trees, neural_networks, state_machines
 
@@ -207,23 +207,15 @@ def test_only_software_that_reads_the_raw_sensors_needs_them_to_plan():
     assert network.plan(readings, inputs, 0).call is None
 
 
-@pytest.fixture(scope='module')
-def scalar_reference():
-    """The bench's per-robot scalar interpreters (tree_tick.tick, lazy PFSM), as a module."""
-    with bench_module('bench_controller') as module:
-        yield module
-
-
 @settings(max_examples=15, deadline=None)
 @given(st.one_of(any_maple_trees(), general_trees(), state_machines()).map(lambda s: [s]),
        st.integers(0, 2**32))
-def test_the_vectorised_controller_equals_per_robot_scalar_interpreters(
-        scalar_reference, software, seed):
+def test_the_vectorised_controller_equals_per_robot_scalar_interpreters(software, seed):
     # tree_tick.tick with every leaf decided lazily when ticked, behaviour instances per
     # action path; PFSM transitions tested lazily in the keyed order until the first true
     sequence = synthetic_readings(seed, 2, 5, 25)
     batch = software * 2
     seeds = [seed, seed + 1]
     vectorised = run(batch, seeds, sequence)
-    scalar = scalar_reference.run_scalar(batch, seeds, sequence)
+    scalar = run_scalar(batch, seeds, sequence)
     assert vectorised.tobytes() == scalar.tobytes()

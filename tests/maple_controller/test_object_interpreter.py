@@ -1,4 +1,4 @@
-"""The bench's object-per-node interpreter (bench/object_interpreter.py) is a faithful baseline:
+"""The object-per-node interpreter (tests/oracles/object_interpreter.py) is a faithful baseline:
 robot by robot, with its own input processing, node objects and keyed draws, it gives the
 vectorised controller's wheel commands bit for bit, so the ratio the bench prints compares
 two implementations of the same thing."""
@@ -15,7 +15,8 @@ from maple_controller.modules.catalogue import PROFILES
 from maple_controller.randomness import MAX_SEED, Stream, uniform
 from maple_controller.software.automode_string import parse_software
 from maple_controller.software.neural_network import NeuralNetwork, NUM_WEIGHTS
-from support.bench_modules import bench_module
+from oracles import object_interpreter
+from oracles.scalar_controller import synthetic_readings
 from support.software import any_software
 
 MAPLE = ('--nroot 3 --nchildroot 2 --n0 0 --nchild0 2 --n00 6 --c00 0 --p00 0.6 '
@@ -31,14 +32,12 @@ EPISODES, ROBOTS, STEPS = 3, 4, 10
 
 @pytest.fixture(scope='module')
 def objects():
-    with bench_module('object_interpreter') as module:
-        yield module
+    return object_interpreter
 
 
 @pytest.fixture(scope='module')
 def readings():
-    with bench_module('bench_controller') as bench:
-        return bench.synthetic_readings
+    return synthetic_readings
 
 
 def network(seed):
