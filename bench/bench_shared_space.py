@@ -14,7 +14,8 @@ own Space:
 
 Then the bare stepping time per episode of each layout, with every robot driving straight
 (the swarm piles up against the walls, the costliest case), against one Space per episode.
-Uses `physics.space`'s private builders so the bodies are built exactly as EpisodeSpace does.
+Uses `physics.space`'s builders (`wall_shape`, `add_robot`) so the bodies are built exactly as
+EpisodeSpace builds them.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from maple_controller.randomness import Stream, uniform
 from maple_sim.arena.geometry import WallBox
 from maple_sim.arena.mission import load_mission, Mission
 from maple_sim.physics.epuck import body_velocity
-from maple_sim.physics.space import _add_robot, _wall_shape  # private builders: bench only
+from maple_sim.physics.space import add_robot, wall_shape
 from maple_sim.placement import initial_poses
 
 SUBSTEPS = 10
@@ -46,9 +47,9 @@ class Arena:
         for box in mission.arena.wall_boxes():
             moved = WallBox((box.center_m[0] + origin_m[0], box.center_m[1] + origin_m[1]),
                             box.yaw_rad, box.length_m, box.thickness_m)
-            space.add(_wall_shape(space.static_body, moved))
+            space.add(wall_shape(space.static_body, moved))
         placed = initial_poses(mission, [seed])
-        self.robots = [_add_robot(space, position + self.origin, float(yaw))
+        self.robots = [add_robot(space, position + self.origin, float(yaw))
                        for position, yaw in zip(placed.position_m[0], placed.yaw_rad[0],
                                                 strict=True)]
         if category is not None:

@@ -73,8 +73,8 @@ class EpisodeSpace:
         self.substeps = int(substeps)
         self.space = pymunk.Space()
         for box in arena.wall_boxes():
-            self.space.add(_wall_shape(self.space.static_body, box))
-        self.robots = [_add_robot(self.space, p, float(a)) for p, a in zip(
+            self.space.add(wall_shape(self.space.static_body, box))
+        self.robots = [add_robot(self.space, p, float(a)) for p, a in zip(
             position_m, np.asarray(yaw_rad, dtype=np.float64), strict=True)]
         robot_ids, control_ids = self.robot_ids()
         self._records = BodyRecords((self.space,), robot_ids[None], control_ids[None])
@@ -265,8 +265,16 @@ def _rows_of(ids: NDArray[np.uintp], wanted: NDArray[np.uintp]) -> NDArray[np.in
     return found
 
 
-def _wall_shape(static_body: pymunk.Body, box: WallBox) -> pymunk.Poly:
-    """Return the wall as a static box: thickness along its yaw, length across it."""
+def wall_shape(static_body: pymunk.Body, box: WallBox) -> pymunk.Poly:
+    """Return the wall as a static box: thickness along its yaw, length across it.
+
+    Args:
+        static_body: the Space's static body the shape is attached to.
+        box: the wall, metres and radians in the arena frame.
+
+    Returns:
+        The shape, with the walls' friction and elasticity, not yet added to a Space.
+    """
     half = np.array([box.thickness_m, box.length_m]) / 2.0
     corners = np.array([[-1, -1], [-1, 1], [1, 1], [1, -1]]) * half
     cos, sin = np.cos(box.yaw_rad), np.sin(box.yaw_rad)
@@ -276,9 +284,18 @@ def _wall_shape(static_body: pymunk.Body, box: WallBox) -> pymunk.Poly:
     return shape
 
 
-def _add_robot(space: pymunk.Space, position_m: NDArray[np.float64], yaw_rad: float
-               ) -> tuple[pymunk.Body, pymunk.Body]:
-    """Add one e-puck and its steering; return (body, control body)."""
+def add_robot(space: pymunk.Space, position_m: NDArray[np.float64], yaw_rad: float
+              ) -> tuple[pymunk.Body, pymunk.Body]:
+    """Add one e-puck and its steering to a Space, as `EpisodeSpace` builds each robot.
+
+    Args:
+        space: the Space to add the bodies, shape and joints to.
+        position_m: (2,) float64 centre, metres.
+        yaw_rad: heading, radians.
+
+    Returns:
+        (body, control body): the dynamic disc and the kinematic body that tows it.
+    """
     body = pymunk.Body(EPUCK_MASS_KG, epuck_moment_of_inertia())
     body.position = float(position_m[0]), float(position_m[1])
     body.angle = yaw_rad
