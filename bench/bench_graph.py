@@ -79,8 +79,8 @@ class Watcher(ScoreListener):
     def __init__(self, domain_id: int, duration_steps: int) -> None:
         super().__init__(domain_id, duration_steps)
         self.first_clock: tuple[float, int] | None = None
-        self._node.create_subscription(topics.CLOCK.msg_type, topics.CLOCK.name,
-                                       self._on_clock, topics.CLOCK.qos)
+        self.node.create_subscription(topics.CLOCK.msg_type, topics.CLOCK.name,
+                                      self._on_clock, topics.CLOCK.qos)
 
     def _on_clock(self, msg: object) -> None:
         if self.first_clock is None:
@@ -88,7 +88,7 @@ class Watcher(ScoreListener):
 
     def spin_once(self, timeout_s: float) -> None:
         """Take what has arrived, waiting up to `timeout_s`."""
-        self._executor.spin_once(timeout_sec=timeout_s)
+        self.executor.spin_once(timeout_sec=timeout_s)
 
 
 def watch(graph: GraphProcesses, watcher: Watcher) -> tuple[float, float]:

@@ -185,21 +185,26 @@ class ScoreListener:
 
     It subscribes before anything runs and the simulator is started only once it hears the
     tracker, so even a fast episode on a loaded machine cannot end unheard.
+
+    Attributes:
+        node: the launcher's node, on which a caller may subscribe to more topics.
+        executor: the executor spinning `node`; whatever spins it also takes the scores.
+        scores: every score heard so far, in order.
     """
 
     def __init__(self, domain_id: int, duration_steps: int) -> None:
         """Join `domain_id` and subscribe to /tracking/score, keeping every step's score."""
         self._context = Context()
         rclpy.init(context=self._context, domain_id=domain_id)
-        self._node = rclpy.create_node('graph_launcher', context=self._context)
+        self.node = rclpy.create_node('graph_launcher', context=self._context)
         self.scores: list[float] = []
         self._expected = duration_steps + 1  # the score before any step, then one per step
-        self._subscription = self._node.create_subscription(
+        self._subscription = self.node.create_subscription(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
             lambda msg: self.scores.append(msg.data),
             topics.for_whole_episode(topics.TRACKING_SCORE.qos, duration_steps))
-        self._executor = SingleThreadedExecutor(context=self._context)
-        self._executor.add_node(self._node)
+        self.executor = SingleThreadedExecutor(context=self._context)
+        self.executor.add_node(self.node)
 
     def _spin_until(self, graph: GraphProcesses, done: Callable[[], bool], deadline: float,
                     what: str) -> None:
@@ -209,7 +214,7 @@ class ScoreListener:
                 raise GraphError(problem)
             if time.monotonic() > deadline:
                 raise GraphError(what)
-            self._executor.spin_once(timeout_sec=0.05)
+            self.executor.spin_once(timeout_sec=0.05)
 
     def wait_for_tracker(self, graph: GraphProcesses, timeout_s: float) -> None:
         """Return once the tracker's score publisher is matched."""
@@ -230,7 +235,7 @@ class ScoreListener:
                          f'the episode did not finish within {timeout_s:.0f} s')
         deadline = time.monotonic() + FINAL_SCORES_S  # acknowledged: already on this host
         while len(self.scores) < self._expected and time.monotonic() < deadline:
-            self._executor.spin_once(timeout_sec=0.05)
+            self.executor.spin_once(timeout_sec=0.05)
         problem = graph.failed()
         if problem is not None or not self.scores:
             raise GraphError(problem or 'the tracker ended without publishing a score')
