@@ -22,9 +22,9 @@ from collections.abc import Callable
 from functools import partial
 import time
 
+import _oracle_path  # noqa: F401 (puts tests/ on the path for oracles)
 import numpy as np
 
-import _oracle_path  # noqa: F401 (puts tests/ on the path for oracles)
 from maple_controller.execution.controller import make_controller
 from maple_controller.reference_model import SensorReadings
 from maple_controller.software import ControlSoftware

@@ -10,9 +10,9 @@ pair the file already holds is not run again: an interrupted comparison resumes 
 stopped, and a table can grow seed by seed over several runs. The table is made from the
 journal's pairs of the requested problems, budgets and seeds.
 
-irace runs in Rscript (`experiments/irace_race.R`) with a `targetRunnerParallel` that sends every race
-step's experiments here over a localhost socket; they are answered by the same evaluation our
-race uses, so the two optimisers differ only in how they race and sample:
+irace runs in Rscript (`experiments/irace_race.R`) with a `targetRunnerParallel` that sends
+every race step's experiments here over a localhost socket; they are answered by the same
+evaluation our race uses, so the two optimisers differ only in how they race and sample:
 
 - `mission`: the method's grammar (the same irace parameter file for both), each experiment an
   episode of the method's software on the mission at the design sub-steps, run by one shared

@@ -1,7 +1,7 @@
 """An experiment's resumable journal: one JSON line per finished record (a frozen dataclass).
 
-Shared by the experiments whose units take minutes (`irace_comparison`, `design_quality`): each unit
-is appended as it ends, and a rerun reads the file back and skips the units it holds.
+Shared by the experiments whose units take minutes (`irace_comparison`, `design_quality`):
+each unit is appended as it ends, and a rerun reads the file back and skips the units it holds.
 """
 
 from __future__ import annotations

@@ -44,7 +44,8 @@ def test_ament_marker_and_script_folder_are_declared(package):
     assert f'install_scripts=$base/lib/{package}' in (SRC / package / 'setup.cfg').read_text()
 
 
-def test_ruff_finds_nothing_in_the_sources_and_tests():
-    result = subprocess.run([sys.executable, '-m', 'ruff', 'check', 'src', 'tests'], cwd=ROOT,
-                            capture_output=True, text=True)
+def test_ruff_finds_nothing_in_the_sources_tests_benches_and_experiments():
+    result = subprocess.run(
+        [sys.executable, '-m', 'ruff', 'check', 'src', 'tests', 'bench', 'experiments'],
+        cwd=ROOT, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr

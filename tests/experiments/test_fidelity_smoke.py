@@ -1,4 +1,5 @@
-"""The fidelity experiment (experiments/fidelity.py) still runs: one reference case on a few seeds."""
+"""The fidelity experiment (experiments/fidelity.py) still runs: one reference case on a few
+seeds."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Per-robot scalar interpreters of trees and PFSMs: the reference the vectorised controller equals.
+"""Per-robot scalar interpreters of trees and PFSMs: the reference of the vectorised controller.
 
 Robot by robot, on the same batched input processing as the controller:
 
