@@ -40,7 +40,7 @@ from maple_controller.randomness import Stream, uniform
 from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import parse_software
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,

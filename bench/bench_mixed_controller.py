@@ -53,7 +53,7 @@ from maple_controller.modules.catalogue import profile_by_name
 from maple_controller.reference_model import READINGS_FIELDS, SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import parse_software
-from maple_controller.software.behavior_tree import BehaviourTree
+from maple_controller.software.behaviour_tree import BehaviourTree
 from maple_controller.software.neural_network import NeuralNetwork
 from maple_controller.software.state_machine import StateMachine
 from maple_design.methods.evostick import initial_weights

@@ -77,7 +77,7 @@ from maple_controller.reference_model import (
     WheelCommand,
 )
 from maple_controller.software import ControlSoftware
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,
@@ -88,7 +88,7 @@ from maple_controller.software.behavior_tree import (
     SelectorStar,
     SequenceStar,
 )
-from maple_controller.software.behavior_tree import Sequence as SequenceComposite
+from maple_controller.software.behaviour_tree import Sequence as SequenceComposite
 from maple_controller.software.neural_network import NeuralNetwork, NUM_INPUTS
 from maple_controller.software.state_machine import MAX_TRANSITIONS, StateMachine
 

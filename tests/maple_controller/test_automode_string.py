@@ -18,7 +18,7 @@ from maple_controller.software.automode_string import (
     parse_software,
     parse_state_machine,
 )
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,

@@ -9,19 +9,21 @@ import pytest
 
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import (
-    anti_phototaxis,
-    attraction,
-    behaviour_function,
     BehaviourState,
-    exploration,
     initial_behaviour_state,
-    phototaxis,
-    repulsion,
     reset_behaviour_state,
-    stop,
 )
 from maple_controller.modules.catalogue import AUTOMODE, AUTOMODE_BT_2018, Behaviour
 from maple_controller.randomness import Stream, uniform
+from oracles.modules import (
+    anti_phototaxis,
+    attraction,
+    behaviour_function,
+    exploration,
+    phototaxis,
+    repulsion,
+    stop,
+)
 
 V = 0.12
 PROFILES = [AUTOMODE, AUTOMODE_BT_2018]

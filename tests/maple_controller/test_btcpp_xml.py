@@ -8,7 +8,7 @@ import pytest
 
 from maple_controller.modules.catalogue import Behaviour, BEHAVIOUR_SPECS, CONDITION_SPECS
 from maple_controller.software.automode_string import parse_behaviour_tree
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     Negation,

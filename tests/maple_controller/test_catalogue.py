@@ -6,11 +6,9 @@ from maple_controller.modules.catalogue import (
     AUTOMODE,
     AUTOMODE_BT_2018,
     Behaviour,
-    behaviour_from_code,
     BEHAVIOUR_SPECS,
     CatalogueError,
     Condition,
-    condition_from_code,
     CONDITION_SPECS,
     DEFAULT_PROFILE_NAME,
     module_spec,
@@ -85,13 +83,6 @@ def test_parameter_domain_checks_bounds_and_integrality():
         Parameter('x', 'x', ParameterType.INTEGER, 0.0, 1.5)
 
 
-def test_codes_convert_with_errors_naming_the_code():
-    assert behaviour_from_code(2) is Behaviour.PHOTOTAXIS
-    assert condition_from_code(4) is Condition.INVERTED_NEIGHBOUR_COUNT
-    with pytest.raises(CatalogueError, match=r'unknown behaviour code 6 \(allowed: 0-5\)'):
-        behaviour_from_code(6)
-    with pytest.raises(CatalogueError, match='unknown condition code -1'):
-        condition_from_code(-1)
 
 
 def test_profiles_carry_spec_section_3_differences():

@@ -7,17 +7,12 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import NO_MODULE
+from maple_controller.execution.tables import NO_MODULE
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.catalogue import AUTOMODE, AUTOMODE_BT_2018, Condition
-from maple_controller.modules.conditions import (
-    bernoulli,
-    condition_probability,
-    evaluate_condition,
-    neighbour_count_probability,
-    probability_function,
-)
+from maple_controller.modules.conditions import condition_probability, neighbour_count_probability
 from maple_controller.randomness import Stream, uniform
+from oracles.modules import bernoulli, evaluate_condition, probability_function
 
 PROFILES = [AUTOMODE, AUTOMODE_BT_2018]
 

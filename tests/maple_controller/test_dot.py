@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from maple_controller.software.automode_string import parse_software
-from maple_controller.software.behavior_tree import child_paths
+from maple_controller.software.behaviour_tree import child_paths
 from maple_controller.software.dot import state_machine_to_dot, tree_to_dot
 from support.software import any_maple_trees, general_trees, state_machines
 

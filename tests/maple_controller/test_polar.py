@@ -13,10 +13,9 @@ from maple_controller.polar import (
     unit_vectors,
     vector_sum,
     wheel_pair_from_vector,
-    wrap_signed,
-    wrap_unsigned,
     wrap_unsigned_from_atan2,
 )
+from oracles.polar import wrap_signed, wrap_unsigned
 
 BT_COS_FLOOR = -0.5
 finite = st.floats(-10.0, 10.0, allow_nan=False)

@@ -6,7 +6,7 @@ import pytest
 
 from maple_controller.modules.catalogue import Behaviour, Condition
 from maple_controller.software.automode_string import format_software, parse_software
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,

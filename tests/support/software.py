@@ -12,7 +12,7 @@ from maple_controller.modules.catalogue import (
     Parameter,
     ParameterType,
 )
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,
@@ -26,7 +26,7 @@ from maple_controller.software.behavior_tree import (
 from maple_controller.software.neural_network import NeuralNetwork, NUM_WEIGHTS
 from maple_controller.software.state_machine import State, StateMachine, Transition
 
-# Written out independently of behavior_tree's own table: (root, branch, left, right, rho).
+# Written out independently of behaviour_tree's own table: (root, branch, left, right, rho).
 C, N, A = 'condition', 'negated', 'action'
 SHAPES = {
     TreeArchitecture.MAPLE: (SequenceStar, Selector, (C,), (A,), False),

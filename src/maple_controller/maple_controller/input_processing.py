@@ -8,13 +8,12 @@ returns; nothing is hidden. Everything is vectorised over (B, N).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from maple_controller.polar import to_polar, unit_vectors, vector_sum
-from maple_controller.reference_model import LABEL_ANGLES_RAD
+from maple_controller.reference_model import LABEL_ANGLES_RAD, SensorReadings
 from maple_controller.summation import numpy_order_sum
 from maple_controller.validation import BoolArray, FloatArray, ReadingsError
 
@@ -44,55 +43,6 @@ RAB_BUFFER_STEPS = RAB_TIME_LIFE_STEPS + 1
 """A message stays in the buffer while its step >= now - 10: the last 11 steps, this one too."""
 
 
-class RawSensors(Protocol):
-    """The raw proximity, light and ground readings of (B, N) robots (what a network reads).
-
-    A `SensorReadings`, or some episodes' of one.
-    """
-
-    @property
-    def proximity(self) -> FloatArray:
-        """(B, N, 8) float64."""
-
-    @property
-    def light(self) -> FloatArray:
-        """(B, N, 8) float64."""
-
-    @property
-    def ground(self) -> FloatArray:
-        """(B, N, 3) float64."""
-
-
-class RawReadings(RawSensors, Protocol):
-    """What the input processing reads of one step's readings, for (B, N) robots.
-
-    A `SensorReadings` (validated), or the same arrays in another episode order (a
-    `MixedController` groups its episodes by kind).
-    """
-
-    @property
-    def rab_received(self) -> BoolArray:
-        """(B, N, S) bool."""
-
-    @property
-    def rab_range_cm(self) -> FloatArray:
-        """(B, N, S) float64."""
-
-    @property
-    def rab_bearing_rad(self) -> FloatArray:
-        """(B, N, S) float64."""
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-
-    @property
-    def num_robots(self) -> int:
-        """N."""
-
-    @property
-    def num_senders(self) -> int:
-        """S."""
 
 
 def _freeze(*arrays: NDArray) -> None:
@@ -259,7 +209,7 @@ def floor_from_counts(counts: FloatArray) -> FloatArray:
     return np.where(black, FLOOR_BLACK, np.where(white, FLOOR_WHITE, FLOOR_GRAY))
 
 
-def step_messages(readings: RawReadings, robot_ids: IntArray) -> tuple[IntArray, FloatArray]:
+def step_messages(readings: SensorReadings, robot_ids: IntArray) -> tuple[IntArray, FloatArray]:
     """Return this step's neighbour count and its messages' attraction for alpha = 1 (facts a.0).
 
     RM1.2 keeps a received message unless it carries the robot's own id, or it is the first
@@ -337,7 +287,7 @@ def check_robot_ids(robot_ids: ArrayLike, num_episodes: int, num_robots: int) ->
 
 
 def process_readings(
-    readings: RawReadings, state: InputState, robot_ids: ArrayLike,
+    readings: SensorReadings, state: InputState, robot_ids: ArrayLike,
 ) -> tuple[ModuleInputs, InputState]:
     """Turn one step of raw RM1.1 readings into module inputs, as the reference's RM1.2 does.
 

@@ -19,39 +19,8 @@ from maple_controller.validation import FloatArray
 TWO_PI = 2.0 * math.pi
 
 
-def wrap_signed(angle_rad: ArrayLike) -> FloatArray:
-    """Wrap angles into [-pi, pi], as ARGoS' `SignedNormalize` does.
-
-    Angles already inside the closed interval are returned unchanged (so both -pi and pi
-    stay as they are); the others are shifted by a multiple of 2 pi.
-
-    Args:
-        angle_rad: (...) float64 angles, radians.
-
-    Returns:
-        (...) float64 angles in [-pi, pi], radians.
-    """
-    angle = np.asarray(angle_rad, dtype=np.float64)
-    inside = (angle >= -math.pi) & (angle <= math.pi)
-    return np.where(inside, angle, np.mod(angle + math.pi, TWO_PI) - math.pi)
-
-
-def wrap_unsigned(angle_rad: ArrayLike) -> FloatArray:
-    """Wrap angles into [0, 2 pi], as ARGoS' `UnsignedNormalize` does.
-
-    Args:
-        angle_rad: (...) float64 angles, radians.
-
-    Returns:
-        (...) float64 angles in [0, 2 pi], radians; those already inside are unchanged.
-    """
-    angle = np.asarray(angle_rad, dtype=np.float64)
-    inside = (angle >= 0.0) & (angle <= TWO_PI)
-    return np.where(inside, angle, np.mod(angle, TWO_PI))
-
-
 def wrap_unsigned_from_atan2(angle_rad: FloatArray) -> FloatArray:
-    """Return `wrap_unsigned` of angles in [-pi, pi] (as atan2 gives them), bit for bit.
+    """Wrap angles in [-pi, pi] (as atan2 gives them) into [0, 2 pi], as ARGoS' `UnsignedNormalize`.
 
     There the normalisation moves only the negative angles, each by one addition of 2 pi
     (numpy's mod of a in [-pi, 0) by 2 pi is exactly a + 2 pi): fewer operations.

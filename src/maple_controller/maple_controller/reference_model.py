@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 
 from maple_controller.validation import (
     BoolArray,
@@ -138,6 +139,15 @@ class SensorReadings:
             if stray.any():
                 index = ', '.join(str(int(i)) for i in np.argwhere(stray)[0])
                 raise ReadingsError(f'{field}[{index}] is set but no message was received')
+
+    def of_episodes(self, episodes: NDArray[np.int64]) -> SensorReadings:
+        """Return the readings of some episodes of the batch, in the order of `episodes`.
+
+        Args:
+            episodes: (K,) int64 episode indices.
+        """
+        return SensorReadings(*(np.take(getattr(self, field), episodes, axis=0)
+                                for field in READINGS_FIELDS))
 
     def identical_to(self, other: SensorReadings) -> bool:
         """Return True when both hold the same values bit for bit (NaN-free by construction)."""

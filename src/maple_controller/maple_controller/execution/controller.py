@@ -12,52 +12,22 @@ sharing the elementwise passes (input processing, behaviours) with the others.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 import numbers
 from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from maple_controller.execution.compiled import (
-    compile_maple_trees,
-    compile_software,
-    CompiledMapleTrees,
-    CompiledNetworks,
-    CompiledSoftware,
-    CompiledStateMachines,
-    CompiledTrees,
-    has_maple_structure,
-    IntArray,
-)
-from maple_controller.execution.fsm_executor import (
-    initial_machine_state,
-    MACHINE_STREAMS,
-    MachineState,
-    plan_step,
-)
-from maple_controller.execution.maple_tree_executor import (
-    finish_maple_tick,
-    initial_maple_tree_state,
-    MAPLE_TREE_STREAMS,
-    MapleTreeState,
-    plan_maple_tick,
-)
-from maple_controller.execution.network_executor import step_networks
-from maple_controller.execution.tree_executor import (
-    initial_tree_state,
-    plan_tick,
-    TREE_STREAMS,
-    TreeState,
-)
+from maple_controller.execution.executor import Executor, StepPlan
+from maple_controller.execution.kinds import executor_for, SOFTWARE_KINDS
+from maple_controller.execution.tables import IntArray
 from maple_controller.input_processing import (
     check_robot_ids,
     initial_input_state,
     InputState,
     ModuleInputs,
     process_readings,
-    RawSensors,
 )
 from maple_controller.modules.behaviours import (
     BehaviourCall,
@@ -67,18 +37,10 @@ from maple_controller.modules.behaviours import (
     split_output,
 )
 from maple_controller.modules.catalogue import DEFAULT_PROFILE_NAME, ModuleProfile, profile_by_name
-from maple_controller.randomness import check_seed, EpisodeKeys, StepDraws, Stream
-from maple_controller.reference_model import (
-    SensorReadings,
-    WheelCommand,
-)
+from maple_controller.randomness import check_seed, EpisodeKeys
+from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
-from maple_controller.software.behavior_tree import BehaviourTree
-from maple_controller.software.neural_network import NeuralNetwork
-from maple_controller.software.state_machine import StateMachine
 from maple_controller.validation import FloatArray
-
-ExecutorState = TreeState | MapleTreeState | MachineState | None
 
 
 class ControllerError(ValueError):
@@ -104,72 +66,6 @@ class Controller(Protocol):
             readings: this step's raw RM1.1 readings of the (B, N) robots.
             step: the control step, an integer >= 0 (0 for the first step of an episode).
         """
-
-
-@dataclass(frozen=True, eq=False)
-class StepPlan:
-    """An executor's step up to its behaviours: run `call` (if any), then `finish` its output.
-
-    Attributes:
-        call: the (B, N) behaviours to run (one per robot), or None (networks run none).
-        finish: turns the call's output (None without a call) into the (B, N, 2) wheel
-            speeds and the executor's new state.
-    """
-
-    call: BehaviourCall | None
-    finish: Callable[[BehaviourOutput | None], tuple[FloatArray, ExecutorState]]
-
-
-@dataclass(frozen=True)
-class _Executor:
-    initial: Callable[..., ExecutorState]
-    plan: Callable[..., StepPlan]
-    streams: tuple[Stream, ...]
-
-
-def _network_plan(compiled: CompiledNetworks, readings: RawSensors, inputs: ModuleInputs,
-                  state: ExecutorState, draws: StepDraws | None,
-                  profile: ModuleProfile) -> StepPlan:
-    wheels = step_networks(compiled, readings, inputs)
-    return StepPlan(None, lambda _: (wheels, None))
-
-
-def _tree_plan(compiled: CompiledTrees, readings: RawSensors | None, inputs: ModuleInputs,
-               state: TreeState, draws: StepDraws, profile: ModuleProfile) -> StepPlan:
-    call, new_state = plan_tick(compiled, inputs, state, draws, profile)
-    return StepPlan(call, lambda output: (_ran(output).wheel_speeds_m_s, new_state))
-
-
-def _maple_tree_plan(compiled: CompiledMapleTrees, readings: RawSensors | None,
-                     inputs: ModuleInputs, state: MapleTreeState, draws: StepDraws,
-                     profile: ModuleProfile) -> StepPlan:
-    call, driver = plan_maple_tick(compiled, inputs, state, draws, profile)
-    return StepPlan(call, lambda output: (
-        _ran(output).wheel_speeds_m_s, finish_maple_tick(compiled, state, driver, _ran(output))))
-
-
-def _machine_plan(compiled: CompiledStateMachines, readings: RawSensors | None,
-                  inputs: ModuleInputs, state: MachineState, draws: StepDraws,
-                  profile: ModuleProfile) -> StepPlan:
-    call, current, entering = plan_step(compiled, inputs, state, draws, profile)
-    return StepPlan(call, lambda output: (
-        _ran(output).wheel_speeds_m_s, MachineState(current, entering, _ran(output).state)))
-
-
-def _ran(output: BehaviourOutput | None) -> BehaviourOutput:
-    if output is None:
-        raise ControllerError('a behaviour call was planned but not run')
-    return output
-
-
-def _executor(compiled: CompiledSoftware) -> _Executor:
-    if isinstance(compiled, CompiledNetworks):
-        return _Executor(lambda _compiled, _robots: None, _network_plan, ())
-    if isinstance(compiled, CompiledStateMachines):
-        return _Executor(initial_machine_state, _machine_plan, MACHINE_STREAMS)
-    if isinstance(compiled, CompiledMapleTrees):
-        return _Executor(initial_maple_tree_state, _maple_tree_plan, MAPLE_TREE_STREAMS)
-    return _Executor(initial_tree_state, _tree_plan, TREE_STREAMS)
 
 
 def _check_seeds(seeds: Sequence[int], num_episodes: int) -> NDArray[np.uint64]:
@@ -204,25 +100,23 @@ class BatchController:
     """A `Controller` for one compiled batch of control software (one kind per batch).
 
     Args:
-        compiled: the compiled batch (B episodes).
+        executor: the executor of the compiled batch (B episodes; `kinds.executor_for`).
         profile: the module profile.
         num_robots: N, the robots per episode this controller drives.
     """
 
-    def __init__(self, compiled: CompiledSoftware, profile: ModuleProfile,
-                 num_robots: int) -> None:
+    def __init__(self, executor: Executor, profile: ModuleProfile, num_robots: int) -> None:
         if isinstance(num_robots, bool) or not isinstance(num_robots, numbers.Integral) \
                 or num_robots < 1:
             raise ControllerError(f'num_robots: expected an integer >= 1, got {num_robots!r}')
-        self._compiled, self._profile, self._num_robots = compiled, profile, int(num_robots)
-        self._executor = _executor(compiled)
-        self._episode: tuple[EpisodeKeys, IntArray, InputState, ExecutorState] | None
+        self._executor, self._profile, self._num_robots = executor, profile, int(num_robots)
+        self._episode: tuple[EpisodeKeys, IntArray, InputState, object] | None
         self._episode = None
 
     @property
     def num_episodes(self) -> int:
         """B."""
-        return self._compiled.num_episodes
+        return self._executor.num_episodes
 
     @property
     def num_robots(self) -> int:
@@ -235,14 +129,14 @@ class BatchController:
         return self._profile
 
     @property
-    def compiled(self) -> CompiledSoftware:
-        """The compiled batch the controller runs."""
-        return self._compiled
+    def executor(self) -> Executor:
+        """The executor of the compiled batch the controller runs."""
+        return self._executor
 
     @property
     def reads_sensors(self) -> bool:
         """The software reads raw readings besides the module inputs (networks do)."""
-        return isinstance(self._compiled, CompiledNetworks)
+        return self._executor.reads_sensors
 
     def reset(self, seeds: Sequence[int], robot_ids: ArrayLike | None = None) -> None:
         """Start new episodes; see `Controller.reset`.
@@ -256,7 +150,7 @@ class BatchController:
         checked_ids = _check_ids(robot_ids, shape)
         keys = EpisodeKeys.of(checked_seeds, checked_ids, self._executor.streams)
         self._episode = (keys, checked_ids, initial_input_state(*shape),
-                         self._executor.initial(self._compiled, shape[1]))
+                         self._executor.initial_state(shape[1]))
 
     def step(self, readings: SensorReadings, step: int) -> WheelCommand:
         """Return the wheel command for this step; see `Controller.step`.
@@ -271,11 +165,11 @@ class BatchController:
         self._episode = (keys, ids, input_state, state)
         return WheelCommand.from_wheel_speeds(self.control(readings, inputs, int(step)))
 
-    def control(self, sensors: RawSensors, inputs: ModuleInputs, step: int) -> FloatArray:
+    def control(self, readings: SensorReadings, inputs: ModuleInputs, step: int) -> FloatArray:
         """Run the control software one step on inputs already processed; return the wheels.
 
         Args:
-            sensors: this step's raw proximity, light and ground readings of the (B, N) robots.
+            readings: this step's raw readings of the (B, N) robots.
             inputs: this step's (B, N) module inputs (`process_readings`).
             step: the control step, checked by the caller.
 
@@ -285,53 +179,38 @@ class BatchController:
         Raises:
             ControllerError: before `reset`.
         """
-        plan = self.plan(sensors, inputs, step)
+        plan = self.plan(readings, inputs, step)
         output = None if plan.call is None else run_behaviour_call(plan.call, inputs,
                                                                    self._profile)
         return plan.finish(output)[0]
 
-    def plan(self, sensors: RawSensors | None, inputs: ModuleInputs, step: int) -> StepPlan:
+    def plan(self, readings: SensorReadings | None, inputs: ModuleInputs, step: int) -> StepPlan:
         """Plan one step as `control` does, up to the behaviours; `finish` stores the state.
 
         The caller runs the plan's call (alone, or concatenated with other batches' calls:
         behaviours are elementwise over robots) and passes its output to `finish`. The raw
-        sensors may be None for software that reads none (`reads_sensors` is False).
+        readings may be None for software that reads none (`reads_sensors` is False).
 
         Raises:
             ControllerError: before `reset`, or without sensors for software that reads them.
         """
-        if sensors is None and self.reads_sensors:
+        if readings is None and self.reads_sensors:
             raise ControllerError('plan: this software reads the raw sensors; got None')
         keys, ids, input_state, state = self._started()
         draws = keys.at_step(step) if keys.streams else None
-        plan = self._executor.plan(self._compiled, sensors, inputs, state, draws, self._profile)
+        plan = self._executor.plan(readings, inputs, state, draws, self._profile)
 
-        def finish(output: BehaviourOutput | None) -> tuple[FloatArray, ExecutorState]:
+        def finish(output: BehaviourOutput | None) -> tuple[FloatArray, object]:
             wheels, new_state = plan.finish(output)
             self._episode = (keys, ids, input_state, new_state)
             return wheels, new_state
 
         return StepPlan(plan.call, finish)
 
-    def _started(self) -> tuple[EpisodeKeys, IntArray, InputState, ExecutorState]:
+    def _started(self) -> tuple[EpisodeKeys, IntArray, InputState, object]:
         if self._episode is None:
             raise ControllerError('step: call reset(seeds) first')
         return self._episode
-
-
-@dataclass(frozen=True, eq=False)
-class _SensorsOf:
-    """The raw proximity, light and ground readings of some episodes of a batch (`RawSensors`)."""
-
-    proximity: FloatArray
-    light: FloatArray
-    ground: FloatArray
-
-    @classmethod
-    def of(cls, readings: RawSensors, episodes: IntArray) -> _SensorsOf:
-        """Return the readings of `episodes`, in their order."""
-        return cls(*(np.take(array, episodes, axis=0)
-                     for array in (readings.proximity, readings.light, readings.ground)))
 
 
 class MixedController:
@@ -397,7 +276,7 @@ class MixedController:
         inputs, input_state = process_readings(readings, input_state, ids)
         self._inputs = (ids, input_state)
         inputs = inputs.take(self._order)
-        plans = [controller.plan(_SensorsOf.of(readings, episodes)
+        plans = [controller.plan(readings.of_episodes(episodes)
                                  if controller.reads_sensors else None,
                                  inputs.take(block), int(step))
                  for block, (episodes, controller) in zip(self._blocks, self._groups,
@@ -418,23 +297,15 @@ class MixedController:
         return split_output(output, [len(call.codes) for call in calls])
 
 
-def _compile(batch: list[ControlSoftware]) -> CompiledSoftware:
-    """Compile one kind's batch; trees all of Maple's own structure get its short tick."""
-    trees = [item for item in batch if isinstance(item, BehaviourTree)]
-    if trees and len(trees) == len(batch) and all(map(has_maple_structure, trees)):
-        return compile_maple_trees(trees)
-    return compile_software(batch)
-
-
 def make_controller(software: Sequence[ControlSoftware], profile_name: str = DEFAULT_PROFILE_NAME,
-                    *, num_robots: int) -> BatchController | MixedController:
+                    *, num_robots: int) -> Controller:
     """Return a controller running `software[b]` on every robot of episode b.
 
     Args:
         software: B control software (trees, PFSMs or networks), one per episode. A batch
             of one kind runs as one `BatchController`, a mixed batch as a `MixedController`;
-            trees all of Maple's own structure run `maple_tree_executor`'s short tick,
-            other trees the general one of `tree_executor` (both give the same commands).
+            trees all of Maple's own structure run Maple's short tick, other trees the
+            general one (both give the same commands; `trees.tick.tree_executor`).
         profile_name: the module profile, `automode` (default) or `automode-bt-2018`.
         num_robots: N, the robots per episode (1 for a node hosting one robot).
 
@@ -449,12 +320,12 @@ def make_controller(software: Sequence[ControlSoftware], profile_name: str = DEF
     batch = list(software)
     profile = profile_by_name(profile_name)
     kinds = [type(item) for item in batch]
-    known = all(isinstance(item, (BehaviourTree, StateMachine, NeuralNetwork)) for item in batch)
+    known = all(isinstance(item, SOFTWARE_KINDS) for item in batch)
     if len(set(kinds)) <= 1 or not known:
-        return BatchController(_compile(batch), profile, num_robots)
+        return BatchController(executor_for(batch), profile, num_robots)
     groups = []
     for kind in dict.fromkeys(kinds):
         episodes = np.array([b for b, k in enumerate(kinds) if k is kind], dtype=np.int64)
-        compiled = _compile([batch[b] for b in episodes])
-        groups.append((episodes, BatchController(compiled, profile, num_robots)))
+        executor = executor_for([batch[b] for b in episodes])
+        groups.append((episodes, BatchController(executor, profile, num_robots)))
     return MixedController(groups, len(batch), num_robots)

@@ -8,7 +8,6 @@ others return the state they were given.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 import math
 
@@ -18,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from maple_controller.input_processing import IntArray, ModuleInputs
 from maple_controller.modules.catalogue import Behaviour, ModuleProfile
 from maple_controller.polar import from_polar, wheel_pair_from_vector
-from maple_controller.randomness import Stream, uniform, uniform_from_step_keys
+from maple_controller.randomness import uniform_from_step_keys
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
 from maple_controller.validation import BoolArray, FloatArray
 
@@ -72,13 +71,6 @@ class BehaviourOutput:
 
     wheel_speeds_m_s: FloatArray
     state: BehaviourState
-
-
-BehaviourFunction = Callable[
-    [ModuleInputs, FloatArray, BehaviourState, ArrayLike, ArrayLike, int, ModuleProfile],
-    BehaviourOutput,
-]
-"""(inputs, parameter, state, seeds, robot_ids, step, profile) -> output; see `exploration`."""
 
 
 def initial_behaviour_state(shape: tuple[int, ...]) -> BehaviourState:
@@ -137,52 +129,6 @@ def turn_steps_from_draw(rwm: ArrayLike, draw: FloatArray) -> IntArray:
     return np.minimum(np.floor(draw * tau).astype(np.int64), tau - 1)
 
 
-def turn_step_draw(
-    rwm: ArrayLike, seeds: ArrayLike, robot_ids: ArrayLike, step: int,
-) -> IntArray:
-    """Return exploration's random k, uniform in {0, ..., rwm - 1} (facts a.2).
-
-    A pure function of (seed, robot, step) on `Stream.EXPLORATION_TURN_STEPS`, draw 0.
-
-    Args:
-        rwm: (...) integers >= 1, the parameter tau.
-        seeds: episode seed of each robot, broadcastable to (...), e.g. (B, 1).
-        robot_ids: (...) int robot ids.
-        step: the control step.
-
-    Returns:
-        (...) int64.
-    """
-    draw = uniform(seeds, Stream.EXPLORATION_TURN_STEPS, robot_ids, step)
-    return turn_steps_from_draw(rwm, draw)
-
-
-def exploration(
-    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, seeds: ArrayLike,
-    robot_ids: ArrayLike, step: int, profile: ModuleProfile,
-) -> BehaviourOutput:
-    """Random walk: straight ahead, and on an obstacle in front turn in place (facts a.2).
-
-    On the step that sees the obstacle the robot still drives straight; it draws k and
-    then turns for max(1, k) steps, to the left (-v, +v) if the obstacle's angle is < 0
-    and to the right (+v, -v) otherwise. It does not look for obstacles while turning.
-
-    Args:
-        inputs: module inputs, shape (...).
-        parameter: (...) the parameter tau (`rwm`), integers in [1, 100].
-        state: the behaviour state, shape (...).
-        seeds: episode seed of each robot, broadcastable to (...), e.g. (B, 1).
-        robot_ids: (...) int robot ids (the key of the random draws).
-        step: the control step.
-        profile: the module profile (obstacle threshold).
-
-    Returns:
-        Wheel speeds (..., 2) in m/s and the new state.
-    """
-    draw = uniform(seeds, Stream.EXPLORATION_TURN_STEPS, robot_ids, step)
-    return explore(inputs, parameter, state, draw, profile)
-
-
 def explore(
     inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, draw: FloatArray,
     profile: ModuleProfile,
@@ -219,29 +165,6 @@ def _explore_pair(
     return left, right, BehaviourState(steps_left, turn_left)
 
 
-def stop(
-    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, seeds: ArrayLike,
-    robot_ids: ArrayLike, step: int, profile: ModuleProfile,
-) -> BehaviourOutput:
-    """Both wheels 0 (facts a.1). Arguments as for `exploration`; only the shape is used."""
-    shape = np.shape(inputs.proximity_value)
-    return BehaviourOutput(np.zeros((*shape, 2)), state)
-
-
-def steer(x: FloatArray, y: FloatArray, profile: ModuleProfile) -> FloatArray:
-    """Return wheel speeds towards (x, y), straight ahead if it is shorter than 0.1 (facts a.0).
-
-    Args:
-        x: (...) float64 forward components.
-        y: (...) float64 leftward components.
-        profile: the module profile (cos floor).
-
-    Returns:
-        (..., 2) float64 [left, right] wheel speeds, m/s.
-    """
-    return np.stack(_steer_pair(x, y, profile), axis=-1)
-
-
 def _steer_pair(x: FloatArray, y: FloatArray, profile: ModuleProfile
                 ) -> tuple[FloatArray, FloatArray]:
     short = np.sqrt(x * x + y * y) < MIN_VECTOR_LENGTH  # the length of `to_polar`
@@ -255,34 +178,6 @@ def _proximity_vector(inputs: ModuleInputs) -> tuple[FloatArray, FloatArray]:
 
 def _light_vector(inputs: ModuleInputs) -> tuple[FloatArray, FloatArray]:
     return from_polar(inputs.light_value, inputs.light_angle_rad)
-
-
-def phototaxis(
-    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, seeds: ArrayLike,
-    robot_ids: ArrayLike, step: int, profile: ModuleProfile,
-) -> BehaviourOutput:
-    """Towards the light and away from obstacles: v = L - 5 P (facts a.1).
-
-    Arguments and result as for `exploration`; the parameter is unused.
-    """
-    light_x, light_y = _light_vector(inputs)
-    prox_x, prox_y = _proximity_vector(inputs)
-    wheels = steer(light_x - OBSTACLE_GAIN * prox_x, light_y - OBSTACLE_GAIN * prox_y, profile)
-    return BehaviourOutput(wheels, state)
-
-
-def anti_phototaxis(
-    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, seeds: ArrayLike,
-    robot_ids: ArrayLike, step: int, profile: ModuleProfile,
-) -> BehaviourOutput:
-    """Away from the light and from obstacles: v = -L - 5 P (facts a.1).
-
-    Arguments and result as for `exploration`; the parameter is unused.
-    """
-    light_x, light_y = _light_vector(inputs)
-    prox_x, prox_y = _proximity_vector(inputs)
-    wheels = steer(-light_x - OBSTACLE_GAIN * prox_x, -light_y - OBSTACLE_GAIN * prox_y, profile)
-    return BehaviourOutput(wheels, state)
 
 
 def attraction_vector(
@@ -301,46 +196,6 @@ def attraction_vector(
     """
     alpha = np.trunc(np.asarray(parameter, dtype=np.float64))
     return alpha * inputs.attraction_x, alpha * inputs.attraction_y
-
-
-def attraction(
-    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, seeds: ArrayLike,
-    robot_ids: ArrayLike, step: int, profile: ModuleProfile,
-) -> BehaviourOutput:
-    """Towards the neighbours and away from obstacles: v = R - 6 P (facts a.1).
-
-    Arguments and result as for `exploration`; the parameter is alpha (`att`), in [1, 5].
-    """
-    rab_x, rab_y = attraction_vector(inputs, parameter)
-    prox_x, prox_y = _proximity_vector(inputs)
-    wheels = steer(rab_x - ATTRACTION_OBSTACLE_GAIN * prox_x,
-                   rab_y - ATTRACTION_OBSTACLE_GAIN * prox_y, profile)
-    return BehaviourOutput(wheels, state)
-
-
-def repulsion(
-    inputs: ModuleInputs, parameter: FloatArray, state: BehaviourState, seeds: ArrayLike,
-    robot_ids: ArrayLike, step: int, profile: ModuleProfile,
-) -> BehaviourOutput:
-    """Away from neighbours and obstacles: v = -alpha R - 5 P, or -R - 5 P (facts a.1).
-
-    The `automode` profile multiplies by alpha a second time; `automode-bt-2018` does not.
-    Arguments and result as for `exploration`; the parameter is alpha (`rep`), in [1, 5].
-    """
-    rab_x, rab_y = attraction_vector(inputs, parameter)
-    if profile.repulsion_scales_with_alpha:
-        alpha = np.trunc(np.asarray(parameter, dtype=np.float64))
-        rab_x, rab_y = alpha * rab_x, alpha * rab_y
-    prox_x, prox_y = _proximity_vector(inputs)
-    wheels = steer(-rab_x - OBSTACLE_GAIN * prox_x, -rab_y - OBSTACLE_GAIN * prox_y, profile)
-    return BehaviourOutput(wheels, state)
-
-
-def behaviour_function(behaviour: Behaviour) -> BehaviourFunction:
-    """Return the batched function of a behaviour."""
-    functions: tuple[BehaviourFunction, ...] = (
-        exploration, stop, phototaxis, anti_phototaxis, attraction, repulsion)
-    return functions[int(Behaviour(behaviour))]
 
 
 def steering_wheels(

@@ -160,32 +160,6 @@ def module_spec(module: Behaviour | Condition) -> ModuleSpec:
     return specs[int(module)]
 
 
-def behaviour_from_code(code: int) -> Behaviour:
-    """Return the behaviour with AutoMoDe code `code`.
-
-    Raises:
-        CatalogueError: naming the code and the allowed codes.
-    """
-    try:
-        return Behaviour(code)
-    except ValueError:
-        raise CatalogueError(
-            f'unknown behaviour code {code!r} (allowed: 0-{len(Behaviour) - 1})') from None
-
-
-def condition_from_code(code: int) -> Condition:
-    """Return the condition with AutoMoDe code `code`.
-
-    Raises:
-        CatalogueError: naming the code and the allowed codes.
-    """
-    try:
-        return Condition(code)
-    except ValueError:
-        raise CatalogueError(
-            f'unknown condition code {code!r} (allowed: 0-{len(Condition) - 1})') from None
-
-
 @dataclass(frozen=True)
 class ModuleProfile:
     """The module details in which the reference's two branches differ (SPEC section 3).

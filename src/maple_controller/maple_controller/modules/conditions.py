@@ -12,15 +12,12 @@ re-running the same step gives the same outcome whatever the batch.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 from numpy.typing import ArrayLike
 
 from maple_controller.input_processing import IntArray, ModuleInputs
 from maple_controller.modules.catalogue import Condition, ModuleProfile
-from maple_controller.randomness import Stream, uniform
-from maple_controller.validation import BoolArray, FloatArray
+from maple_controller.validation import FloatArray
 
 GRAY_FLOOR_ABOVE = 0.1
 """Gray floor fires for floor values strictly between this and `WHITE_FLOOR_FROM`."""
@@ -36,41 +33,6 @@ UNSIGNED_WRAP = float(2**32)
 
 NO_FLOOR_CONDITION = len(Condition)
 """`floor_condition` of a floor value that no floor condition fires for (no condition's code)."""
-
-ProbabilityFunction = Callable[[ModuleInputs, FloatArray, FloatArray, ModuleProfile], FloatArray]
-"""(inputs, p, w, profile) -> (...) float64 probability that the condition fires."""
-
-
-def black_floor_probability(
-    inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
-) -> FloatArray:
-    """Return p where the floor value is at most the profile's black threshold, else 0.
-
-    Args:
-        inputs: module inputs, shape (...).
-        p: (...) float64 in [0, 1], the parameter beta.
-        w: unused (the signature is shared by all conditions).
-        profile: the module profile (black threshold 0.1 or 0.01: both mean g = 0).
-
-    Returns:
-        (...) float64 probability.
-    """
-    return np.where(inputs.floor <= profile.black_floor_threshold, p, 0.0)
-
-
-def gray_floor_probability(
-    inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
-) -> FloatArray:
-    """Return p where 0.1 < floor value < 0.95 (that is, g = 0.5), else 0. Args as black."""
-    gray = (inputs.floor > GRAY_FLOOR_ABOVE) & (inputs.floor < WHITE_FLOOR_FROM)
-    return np.where(gray, p, 0.0)
-
-
-def white_floor_probability(
-    inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
-) -> FloatArray:
-    """Return p where the floor value is >= 0.95 (g = 1), else 0. Args as black."""
-    return np.where(inputs.floor >= WHITE_FLOOR_FROM, p, 0.0)
 
 
 def neighbour_count_probability(
@@ -97,74 +59,6 @@ def neighbour_count_probability(
         difference = np.where(difference < 0.0, difference + UNSIGNED_WRAP, difference)
     with np.errstate(over='ignore', under='ignore'):
         return 1.0 / (1.0 + np.exp(np.asarray(w, dtype=np.float64) * difference))
-
-
-def inverted_neighbour_count_probability(
-    inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
-) -> FloatArray:
-    """Return 1 - z(n); see `neighbour_count_probability` for the arguments."""
-    return 1.0 - neighbour_count_probability(inputs, p, w, profile)
-
-
-def fixed_probability(
-    inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
-) -> FloatArray:
-    """Return p, whatever the inputs. Args as black (only p is used, its shape kept)."""
-    values = np.asarray(p, dtype=np.float64)
-    return np.broadcast_to(values, np.broadcast_shapes(values.shape, np.shape(inputs.floor)))
-
-
-def probability_function(condition: Condition) -> ProbabilityFunction:
-    """Return the probability function of a condition."""
-    functions: tuple[ProbabilityFunction, ...] = (
-        black_floor_probability, gray_floor_probability, white_floor_probability,
-        neighbour_count_probability, inverted_neighbour_count_probability, fixed_probability)
-    return functions[int(Condition(condition))]
-
-
-def bernoulli(
-    probability: FloatArray, seeds: ArrayLike, robot_ids: ArrayLike, step: int, draw: ArrayLike,
-) -> BoolArray:
-    """Return one keyed Bernoulli draw per robot: u < probability, u uniform in [0, 1).
-
-    So probability 0 never fires and probability 1 always does.
-
-    Args:
-        probability: (...) float64 in [0, 1].
-        seeds: episode seed of each robot, broadcastable to (...), e.g. (B, 1).
-        robot_ids: (...) int robot ids.
-        step: the control step.
-        draw: int or (...) ints, the evaluation slot (see the module docstring).
-
-    Returns:
-        (...) bool.
-    """
-    return uniform(seeds, Stream.CONDITION_PROBABILITY, robot_ids, step, draw) < probability
-
-
-def evaluate_condition(
-    condition: Condition, inputs: ModuleInputs, p: FloatArray, w: FloatArray,
-    seeds: ArrayLike, robot_ids: ArrayLike, step: int, draw: ArrayLike,
-    profile: ModuleProfile,
-) -> BoolArray:
-    """Return whether `condition` fires for each robot this step.
-
-    Args:
-        condition: which of the six.
-        inputs: module inputs, shape (...), e.g. (B, N).
-        p: (...) float64, the parameter `p` (beta, or xi for the neighbour counts).
-        w: (...) float64, the parameter `w` (eta; ignored by the other conditions).
-        seeds: episode seed of each robot, broadcastable to (...), e.g. (B, 1).
-        robot_ids: (...) int robot ids.
-        step: the control step.
-        draw: int or (...) ints, the evaluation slot (see the module docstring).
-        profile: the module profile.
-
-    Returns:
-        (...) bool.
-    """
-    probability = probability_function(condition)(inputs, p, w, profile)
-    return bernoulli(probability, seeds, robot_ids, step, draw)
 
 
 def condition_probability(

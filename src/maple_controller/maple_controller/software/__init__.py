@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from maple_controller.software.behavior_tree import BehaviourTree
+from maple_controller.software.behaviour_tree import BehaviourTree
 from maple_controller.software.neural_network import NeuralNetwork
 from maple_controller.software.state_machine import StateMachine
 

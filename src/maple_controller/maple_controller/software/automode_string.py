@@ -27,7 +27,7 @@ from maple_controller.modules.catalogue import (
     ParameterType,
 )
 from maple_controller.software import ControlSoftware
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     Composite,
@@ -241,7 +241,7 @@ def parse_behaviour_tree(text: str) -> BehaviourTree:
         text: whitespace-separated tokens (facts c.2, c.3).
 
     Returns:
-        The well-formed tree; check its architecture with `behavior_tree.validate`.
+        The well-formed tree; check its architecture with `behaviour_tree.validate`.
 
     Raises:
         AutomodeStringError: naming the token at fault and what was expected there.

@@ -31,7 +31,7 @@ from maple_controller.modules.catalogue import (
     ModuleSpec,
     ParameterType,
 )
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     child_paths,
@@ -144,7 +144,7 @@ def from_btcpp_xml(text: str) -> BehaviourTree:
             read; a node's `name` attribute is allowed and ignored).
 
     Returns:
-        The well-formed tree; check its architecture with `behavior_tree.validate`.
+        The well-formed tree; check its architecture with `behaviour_tree.validate`.
 
     Raises:
         XmlFormatError: naming the node path and element at fault: malformed XML, another

@@ -11,7 +11,7 @@ from __future__ import annotations
 from types import MappingProxyType
 
 from maple_controller.modules.catalogue import Behaviour, Condition, module_spec
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     child_paths,

@@ -1,4 +1,4 @@
-"""Control software as users give it: an AutoMoDe string, or a file holding one or YAML."""
+"""Control software as users give it: an AutoMoDe string, or a file (AutoMoDe text, YAML, XML)."""
 
 from __future__ import annotations
 
@@ -8,14 +8,20 @@ import yaml
 
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import format_software, parse_software
+from maple_controller.software.btcpp_xml import from_btcpp_xml
 from maple_controller.software.parameters import SoftwareError
 from maple_controller.software.yaml_format import from_yaml_dict
 
 _YAML_SUFFIXES = ('.yaml', '.yml')
+_XML_SUFFIXES = ('.xml',)
 
 
 def load_software(text_or_path: str) -> ControlSoftware:
-    """Return the control software an AutoMoDe string or a file (AutoMoDe text or YAML) holds.
+    """Return the control software an AutoMoDe string or a file holds.
+
+    A file is read by its suffix: `.yaml` / `.yml` as YAML software, `.xml` as a
+    BehaviorTree.CPP v4 tree (as the run folder writes it and Groot2 edits it), anything else
+    as AutoMoDe text.
 
     Raises:
         SoftwareError: naming the file (if any) and the token or field at fault, or saying
@@ -31,6 +37,8 @@ def load_software(text_or_path: str) -> ControlSoftware:
     try:
         if path.suffix in _YAML_SUFFIXES:
             return from_yaml_dict(yaml.safe_load(path.read_text()))
+        if path.suffix in _XML_SUFFIXES:
+            return from_btcpp_xml(path.read_text())
         return parse_software(path.read_text().strip())
     except (SoftwareError, yaml.YAMLError) as error:
         raise SoftwareError(f'{path}: {error}') from error

@@ -36,7 +36,7 @@ from maple_controller.modules.catalogue import (
     ParameterType,
 )
 from maple_controller.software import ControlSoftware
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     COMPOSITES,
@@ -120,7 +120,7 @@ def from_yaml_dict(data: object) -> ControlSoftware:
         data: what `yaml.safe_load` returned.
 
     Returns:
-        The tree (well-formed; check its architecture with `behavior_tree.validate`), state
+        The tree (well-formed; check its architecture with `behaviour_tree.validate`), state
         machine or network.
 
     Raises:

@@ -48,7 +48,7 @@ from maple_controller.modules.catalogue import (
     ParameterType,
 )
 from maple_controller.modules.catalogue import Parameter as ModuleParameter
-from maple_controller.software.behavior_tree import MAX_BRANCHES, NodeType, TreeArchitecture
+from maple_controller.software.behaviour_tree import MAX_BRANCHES, NodeType, TreeArchitecture
 from maple_controller.software.state_machine import MAX_STATES, MAX_TRANSITIONS, target_code
 from maple_design.race.expressions import Expression
 from maple_design.race.parameter_file import format_parameters

@@ -3,7 +3,7 @@
 A configuration becomes software the way irace and AutoMoDe do it (facts c, d): the command
 line is the switch and value of every active parameter, in grammar order, and that string is
 parsed by `automode_string.parse_software`; a tree is then checked against its architecture
-(`behavior_tree.validate`). This is the in-process target runner's first half: no process, no
+(`behaviour_tree.validate`). This is the in-process target runner's first half: no process, no
 stdout parsing.
 
 Methods (SPEC section 4, paper): `maple` and its Study-3 variants `maple-icfn`, `maple-nd`,
@@ -20,7 +20,7 @@ from types import MappingProxyType
 
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import BT_SWITCH, FSM_SWITCH, parse_software
-from maple_controller.software.behavior_tree import BehaviourTree, TreeArchitecture, validate
+from maple_controller.software.behaviour_tree import BehaviourTree, TreeArchitecture, validate
 from maple_controller.software.neural_network import NeuralNetwork
 from maple_controller.software.parameters import canonical_number, parse_number
 from maple_controller.software.state_machine import StateMachine

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import compile_networks
-from maple_controller.execution.network_executor import (
+from maple_controller.execution.networks.compile import compile_networks
+from maple_controller.execution.networks.step import (
     network_inputs,
     network_wheel_speeds,
     squashed_neighbour_count,

@@ -5,8 +5,8 @@ entered); on a step that is not an entry step the state's transitions are tested
 random order and the first that fires moves the robot, whose new state's behaviour starts on
 the next step. The order is a keyed permutation: transition slot t gets the key
 `uniform(seed, Stream.TRANSITION_ORDER, robot, step, t)` and the slots are tested in
-increasing key order (the order of `transition_order`), so "first true in that order" is
-"the true transition with the smallest key". Every transition slot of every robot's
+increasing key order, so "first true in that order" is "the true
+transition with the smallest key". Every transition slot of every robot's
 current state is evaluated in one table-driven pass (each by its own condition code), with
 draw slot state * 4 + transition; a transition after the first true one, or of a robot
 that does not test this step, is evaluated too, but its keyed draw cannot change anything.
@@ -15,28 +15,24 @@ that does not test this step, is evaluated too, but its keyed draw cannot change
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
-from numpy.typing import NDArray
 
-from maple_controller.execution.compiled import CompiledStateMachines, IntArray
+from maple_controller.execution.executor import keyed, ran, StepPlan
+from maple_controller.execution.state_machines.compile import CompiledStateMachines
+from maple_controller.execution.tables import IntArray
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import (
     BehaviourCall,
     BehaviourState,
     initial_behaviour_state,
     reset_behaviour_state,
-    run_behaviour_call,
 )
 from maple_controller.modules.catalogue import ModuleProfile
 from maple_controller.modules.conditions import condition_probability
-from maple_controller.randomness import (
-    step_draws,
-    StepDraws,
-    Stream,
-    uniform,
-    uniform_from_step_keys,
-)
+from maple_controller.randomness import StepDraws, Stream, uniform_from_step_keys
+from maple_controller.reference_model import SensorReadings
 from maple_controller.software.state_machine import MAX_TRANSITIONS
 from maple_controller.validation import BoolArray, FloatArray
 
@@ -80,26 +76,6 @@ def initial_machine_state(machines: CompiledStateMachines, num_robots: int) -> M
                         initial_behaviour_state(shape))
 
 
-def transition_keys(seeds: NDArray[np.uint64], robot_ids: IntArray, step: int,
-                    slots: IntArray) -> FloatArray:
-    """Return the random key of each transition slot; lower keys are tested first.
-
-    Args:
-        seeds: (...) uint64 episode seed of each entry.
-        robot_ids: (...) int64 robot ids.
-        step: the control step.
-        slots: (...) int64 transition index within its state.
-
-    Returns:
-        (...) float64 keys in [0, 1).
-    """
-    return uniform(seeds, Stream.TRANSITION_ORDER, robot_ids, step, slots)
-
-
-def transition_order(seed: int, robot_id: int, step: int, count: int) -> tuple[int, ...]:
-    """Return the order in which a robot tests its state's `count` transitions at `step`."""
-    keys = transition_keys(np.uint64(seed), np.int64(robot_id), step, np.arange(count))
-    return tuple(int(slot) for slot in np.argsort(keys, kind='stable'))
 
 
 def choose_transition(fired: BoolArray, keys: FloatArray, axis: int = -1) -> IntArray:
@@ -136,46 +112,24 @@ def _slot_cells(machines: CompiledStateMachines, rows: IntArray) -> IntArray:
     return rows * slots + np.arange(slots)[:, None, None]
 
 
-def fired_transitions(
-    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
-    seeds: NDArray[np.uint64], robot_ids: IntArray, step: int, profile: ModuleProfile,
-) -> tuple[BoolArray, FloatArray]:
-    """Evaluate the current state's transitions of every robot that tests them this step.
-
-    Every transition slot of every robot's current state is evaluated in one table-driven
-    pass (each by its own condition code); only the tested ones keep their outcome and key.
-
-    Args:
-        machines: the compiled batch.
-        inputs: (B, N) module inputs of this step.
-        state: the state before the step.
-        seeds: (B,) uint64 episode seeds.
-        robot_ids: (B, N) int64 robot ids.
-        step: the control step.
-        profile: the module profile.
-
-    Returns:
-        (fired, keys): (B, N, T) bool, the transition fired (False on entry steps and for
-        absent transitions), and (B, N, T) float64 order keys (inf where not tested).
-    """
-    draws = step_draws(seeds, robot_ids, step, MACHINE_STREAMS)
-    return keyed_fired_transitions(machines, inputs, state, draws, profile)
 
 
-def keyed_fired_transitions(
-    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
-    draws: StepDraws, profile: ModuleProfile,
-) -> tuple[BoolArray, FloatArray]:
-    """Return `fired_transitions` with this step's draws keyed already (`MACHINE_STREAMS`)."""
-    fired, keys = _slot_outcomes(machines, inputs, state, draws, profile)
-    return fired.transpose(1, 2, 0), keys.transpose(1, 2, 0)
 
 
 def _slot_outcomes(
     machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
     draws: StepDraws, profile: ModuleProfile,
 ) -> tuple[BoolArray, FloatArray]:
-    """Return `keyed_fired_transitions` slot-major: (T, B, N) fired and order keys."""
+    """Evaluate the current state's transitions of every robot that tests them this step.
+
+    Every transition slot of every robot's current state is evaluated in one table-driven
+    pass (each by its own condition code); only the tested ones keep their outcome and key.
+
+    Returns:
+        (fired, keys), slot-major: (T, B, N) bool, the transition fired (False on entry
+        steps and for absent transitions), and (T, B, N) float64 order keys (inf where not
+        tested).
+    """
     rows = _state_rows(machines, state.current)
     counts = np.take(machines.num_transitions, rows)
     slots = np.arange(machines.condition.shape[-1])[:, None, None]
@@ -195,29 +149,6 @@ def _slot_outcomes(
     return tested & (draw < probability), np.where(tested, order, np.inf)
 
 
-def run_behaviours(
-    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
-    seeds: NDArray[np.uint64], robot_ids: IntArray, step: int, profile: ModuleProfile,
-) -> tuple[FloatArray, BehaviourState]:
-    """Run every robot's current behaviour, all behaviours in one table-driven pass.
-
-    The behaviour state is reset first where the robot enters its state this step.
-
-    Args:
-        machines: the compiled batch.
-        inputs: (B, N) module inputs of this step.
-        state: the state before the step.
-        seeds: (B,) uint64 episode seeds.
-        robot_ids: (B, N) int64 robot ids.
-        step: the control step.
-        profile: the module profile.
-
-    Returns:
-        (B, N, 2) float64 [left, right] wheel speeds in m/s, and the new behaviour state.
-    """
-    draws = step_draws(seeds, robot_ids, step, MACHINE_STREAMS)
-    output = run_behaviour_call(behaviour_call(machines, state, draws), inputs, profile)
-    return output.wheel_speeds_m_s, output.state
 
 
 def behaviour_call(machines: CompiledStateMachines, state: MachineState,
@@ -229,36 +160,8 @@ def behaviour_call(machines: CompiledStateMachines, state: MachineState,
                          draws.keys_of(_TURN_STREAM))
 
 
-def step_machines(
-    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
-    seeds: NDArray[np.uint64], robot_ids: IntArray, step: int, profile: ModuleProfile,
-) -> tuple[FloatArray, MachineState]:
-    """Advance every robot's PFSM by one control step.
-
-    Args:
-        machines: the compiled batch.
-        inputs: (B, N) module inputs of this step.
-        state: the state returned by the previous step, or `initial_machine_state`.
-        seeds: (B,) uint64 episode seeds.
-        robot_ids: (B, N) int64 robot ids (the key of every random draw).
-        step: the control step.
-        profile: the module profile.
-
-    Returns:
-        (B, N, 2) float64 [left, right] wheel speeds in m/s, and the new state.
-    """
-    draws = step_draws(seeds, robot_ids, step, MACHINE_STREAMS)
-    return keyed_step_machines(machines, inputs, state, draws, profile)
 
 
-def keyed_step_machines(
-    machines: CompiledStateMachines, inputs: ModuleInputs, state: MachineState,
-    draws: StepDraws, profile: ModuleProfile,
-) -> tuple[FloatArray, MachineState]:
-    """Return `step_machines` with this step's draws keyed already (`MACHINE_STREAMS`)."""
-    call, current, entering = plan_step(machines, inputs, state, draws, profile)
-    output = run_behaviour_call(call, inputs, profile)
-    return output.wheel_speeds_m_s, MachineState(current, entering, output.state)
 
 
 def plan_step(
@@ -276,3 +179,33 @@ def plan_step(
     rows = _state_rows(machines, state.current)
     targets = np.take(machines.target, rows * machines.target.shape[-1] + np.maximum(chosen, 0))
     return behaviour_call(machines, state, draws), np.where(moves, targets, state.current), moves
+
+
+@dataclass(frozen=True, eq=False)
+class StateMachineExecutor:
+    """The PFSM step behind the `Executor` protocol.
+
+    Attributes:
+        compiled: the compiled batch.
+    """
+
+    compiled: CompiledStateMachines
+    streams: ClassVar[tuple[Stream, ...]] = MACHINE_STREAMS
+    reads_sensors: ClassVar[bool] = False
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+        return self.compiled.num_episodes
+
+    def initial_state(self, num_robots: int) -> MachineState:
+        """Return `initial_machine_state` of the batch."""
+        return initial_machine_state(self.compiled, num_robots)
+
+    def plan(self, readings: SensorReadings | None, inputs: ModuleInputs, state: MachineState,
+             draws: StepDraws | None, profile: ModuleProfile) -> StepPlan:
+        """Plan one step (`plan_step`); see `Executor.plan`."""
+        call, current, entering = plan_step(self.compiled, inputs, state, keyed(draws),
+                                            profile)
+        return StepPlan(call, lambda output: (
+            ran(output).wheel_speeds_m_s, MachineState(current, entering, ran(output).state)))

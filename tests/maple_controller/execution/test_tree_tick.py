@@ -5,23 +5,19 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import compile_trees
-from maple_controller.execution.tree_executor import (
+from maple_controller.execution.trees.compile import compile_trees
+from maple_controller.execution.trees.tick import (
     initial_tree_state,
-    leaf_success,
     reachable_nodes,
     resolve_tick,
-    run_actions,
-    tick_trees,
     TickResolution,
     TickStatus,
 )
 from maple_controller.input_processing import ModuleInputs
-from maple_controller.modules.behaviours import exploration, initial_behaviour_state
+from maple_controller.modules.behaviours import initial_behaviour_state
 from maple_controller.modules.catalogue import AUTOMODE, Behaviour, Condition
-from maple_controller.modules.conditions import evaluate_condition
 from maple_controller.randomness import Stream, uniform
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,
@@ -32,7 +28,9 @@ from maple_controller.software.behavior_tree import (
     SequenceStar,
     TreeArchitecture,
 )
-from maple_controller.software.tree_tick import tick
+from oracles.modules import evaluate_condition, exploration
+from oracles.tree_tick import tick
+from support.executors import leaf_success, run_actions, tick_trees
 from support.software import general_trees, maple_trees
 
 STATUS = {NodeStatus.SUCCESS: TickStatus.SUCCESS, NodeStatus.FAILURE: TickStatus.FAILURE,

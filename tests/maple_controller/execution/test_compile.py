@@ -5,20 +5,17 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import (
-    compile_software,
+from maple_controller.execution.kinds import executor_for
+from maple_controller.execution.networks.compile import CompiledNetworks
+from maple_controller.execution.state_machines.compile import (
     compile_state_machines,
-    compile_trees,
-    CompiledNetworks,
     CompiledStateMachines,
-    CompiledTrees,
-    CompileError,
-    flatten_tree,
-    NO_MODULE,
 )
+from maple_controller.execution.tables import CompileError, NO_MODULE
+from maple_controller.execution.trees.compile import compile_trees, CompiledTrees, flatten_tree
 from maple_controller.modules.catalogue import Behaviour, Condition
 from maple_controller.software.automode_string import parse_software
-from maple_controller.software.behavior_tree import NodeType
+from maple_controller.software.behaviour_tree import NodeType
 from maple_controller.software.neural_network import NeuralNetwork
 from support.software import general_trees, state_machines
 
@@ -105,7 +102,7 @@ def test_state_machine_tables_list_every_transition_with_its_target(machines):
 
 def test_networks_compile_to_weight_matrices():
     weights = tuple(float(i % 11) - 5.0 for i in range(50))
-    networks = compile_software([NeuralNetwork(weights)])
+    networks = executor_for([NeuralNetwork(weights)]).compiled
     assert isinstance(networks, CompiledNetworks)
     np.testing.assert_array_equal(networks.input_weights[0, 1], weights[24:48])
     np.testing.assert_array_equal(networks.biases[0], weights[48:])
@@ -114,11 +111,11 @@ def test_networks_compile_to_weight_matrices():
 def test_batches_of_mixed_kinds_are_rejected_naming_the_episode():
     software = [parse_software(BT_EXAMPLE), parse_software(FSM_EXAMPLE)]
     with pytest.raises(CompileError, match=r'^software\[1\]: expected BehaviourTree'):
-        compile_software(software)
+        executor_for(software)
     with pytest.raises(CompileError, match='at least one'):
-        compile_software([])
+        executor_for([])
     with pytest.raises(CompileError, match=r'^software\[0\]: expected control software'):
-        compile_software(['--nstates 1'])
+        executor_for(['--nstates 1'])
 
 
 def test_node_types_of_the_tables_are_the_string_codes():

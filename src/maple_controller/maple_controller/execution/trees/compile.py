@@ -1,10 +1,9 @@
-"""Compile one batch of control software (one per episode) into arrays for the executors.
+"""Compile behaviour trees, one per episode, into node tables, or Maple's into branch tables.
 
-A batch holds software of one kind: behaviour trees (Maple, its variants or any well-formed
-tree), Chocolate PFSMs, or EvoStick networks. Tables are padded to the largest software of
-the batch; everything an executor keys random draws by (node index, state and transition
-index) depends on the software alone, never on the padding, so an episode's arrays do the
-same work whatever batch it is compiled in.
+Any well-formed tree (Maple, its five variants, general trees with memory nodes and
+negations) compiles to `CompiledTrees`, numbered in preorder, the order a tick visits the
+nodes. Trees of Maple's own structure also compile to the smaller `CompiledMapleTrees`,
+which `maple_tick` runs (the same commands, fewer passes).
 """
 
 from __future__ import annotations
@@ -15,9 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.modules.catalogue import Behaviour, module_spec
-from maple_controller.software import ControlSoftware
-from maple_controller.software.behavior_tree import (
+from maple_controller.execution.tables import (
+    behaviour_parameter,
+    CompileError,
+    frozen_table,
+    IntArray,
+    module_parameter,
+    NO_MODULE,
+)
+from maple_controller.modules.catalogue import Behaviour
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     child_paths,
@@ -30,29 +36,12 @@ from maple_controller.software.behavior_tree import (
     TreeError,
     validate,
 )
-from maple_controller.software.neural_network import NeuralNetwork, NUM_INPUTS, NUM_OUTPUTS
-from maple_controller.software.parameters import ParameterValues, SoftwareError
-from maple_controller.software.state_machine import State, StateMachine
 from maple_controller.validation import BoolArray, FloatArray
-
-IntArray = NDArray[np.int64]
-
-NO_MODULE = -1
-"""Module code of a node that is not a leaf, of padding, and of an absent transition."""
 
 MEMORY_NODE_TYPES = (NodeType.SELECTOR_STAR, NodeType.SEQUENCE_STAR)
 SEQUENCE_NODE_TYPES = (NodeType.SEQUENCE, NodeType.SEQUENCE_STAR)
 CONTROL_NODE_TYPES = (NodeType.SELECTOR, NodeType.SELECTOR_STAR, NodeType.SEQUENCE,
                       NodeType.SEQUENCE_STAR, NodeType.NEGATION)
-
-
-class CompileError(SoftwareError):
-    """A batch that cannot be compiled: empty, of mixed kinds, or not control software."""
-
-
-def _frozen(array: NDArray) -> NDArray:
-    array.setflags(write=False)
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,51 +134,6 @@ class CompiledTrees:
         return int(self.node_type.shape[1])
 
 
-@dataclass(frozen=True, eq=False)
-class CompiledStateMachines:
-    """A batch of PFSMs as state and transition tables (S states, T transitions, padded).
-
-    Attributes:
-        behaviour: (B, S) int64 behaviour code of each state (`NO_MODULE` for padding).
-        parameter: (B, S) float64 its parameter (rwm, att or rep), 0 if it has none.
-        num_transitions: (B, S) int64 outgoing transitions of each state.
-        condition: (B, S, T) int64 condition code of each transition (`NO_MODULE` if absent).
-        p: (B, S, T) float64 parameter p of each transition's condition.
-        w: (B, S, T) float64 parameter w of each transition's condition.
-        target: (B, S, T) int64 state index each transition leads to (0 if absent).
-    """
-
-    behaviour: IntArray
-    parameter: FloatArray
-    num_transitions: IntArray
-    condition: IntArray
-    p: FloatArray
-    w: FloatArray
-    target: IntArray
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-        return int(self.behaviour.shape[0])
-
-
-@dataclass(frozen=True, eq=False)
-class CompiledNetworks:
-    """A batch of EvoStick networks.
-
-    Attributes:
-        input_weights: (B, 2, 24) float64, one row per output (left wheel, right wheel).
-        biases: (B, 2) float64.
-    """
-
-    input_weights: FloatArray
-    biases: FloatArray
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-        return int(self.biases.shape[0])
-
 
 @dataclass(frozen=True, eq=False)
 class CompiledMapleTrees:
@@ -231,18 +175,6 @@ class CompiledMapleTrees:
         return int(self.condition.shape[1])
 
 
-CompiledSoftware = CompiledTrees | CompiledMapleTrees | CompiledStateMachines | CompiledNetworks
-
-
-def _parameter(values: ParameterValues, name: str) -> float:
-    return dict(values).get(name, 0.0)
-
-
-def _behaviour_parameter(behaviour: Behaviour, values: ParameterValues) -> float:
-    spec = module_spec(behaviour)
-    return _parameter(values, spec.parameters[0].name) if spec.parameters else 0.0
-
-
 @dataclass(frozen=True)
 class _FlatNode:
     node: Node
@@ -277,11 +209,12 @@ def flatten_tree(tree: BehaviourTree) -> tuple[_FlatNode, ...]:
 def _leaf_row(node: Node) -> tuple[int, float, float, float, float]:
     """Return (module, parameter, p, w, rho) of a node."""
     if isinstance(node, ActionNode):
-        parameter = _behaviour_parameter(node.behaviour, node.parameters)
+        parameter = behaviour_parameter(node.behaviour, node.parameters)
         return int(node.behaviour), parameter, 0.0, 0.0, node.success_probability
     if isinstance(node, ConditionNode):
         values = node.parameters
-        return int(node.condition), 0.0, _parameter(values, 'p'), _parameter(values, 'w'), 0.0
+        p, w = module_parameter(values, 'p'), module_parameter(values, 'w')
+        return int(node.condition), 0.0, p, w, 0.0
     return NO_MODULE, 0.0, 0.0, 0.0, 0.0
 
 
@@ -292,14 +225,14 @@ def _level(rows: list[tuple[int, int, _FlatNode]], width: int, sink: int) -> Tre
     kinds = [node_type(flat.node) for _, _, flat in rows]
     negations = [isinstance(f.node, Negation) for _, _, f in rows]
     return TreeLevel(
-        episode=_frozen(np.array([e for e, _, _ in rows], dtype=np.int64)),
-        node=_frozen(np.array([j for _, j, _ in rows], dtype=np.int64)),
-        children=_frozen(children),
-        num_children=_frozen(np.array([len(f.children) for _, _, f in rows], dtype=np.int64)),
-        remembers=_frozen(np.array([k in MEMORY_NODE_TYPES for k in kinds], dtype=np.bool_)),
-        carries_on_success=_frozen(np.array([k in SEQUENCE_NODE_TYPES for k in kinds],
+        episode=frozen_table(np.array([e for e, _, _ in rows], dtype=np.int64)),
+        node=frozen_table(np.array([j for _, j, _ in rows], dtype=np.int64)),
+        children=frozen_table(children),
+        num_children=frozen_table(np.array([len(f.children) for _, _, f in rows], dtype=np.int64)),
+        remembers=frozen_table(np.array([k in MEMORY_NODE_TYPES for k in kinds], dtype=np.bool_)),
+        carries_on_success=frozen_table(np.array([k in SEQUENCE_NODE_TYPES for k in kinds],
                                             dtype=np.bool_)),
-        negation=_frozen(np.array(negations, dtype=np.bool_)),
+        negation=frozen_table(np.array(negations, dtype=np.bool_)),
         has_memory=any(k in MEMORY_NODE_TYPES for k in kinds), has_negation=any(negations))
 
 
@@ -316,7 +249,7 @@ def _tree_levels(flats: list[tuple[_FlatNode, ...]], sink: int) -> tuple[TreeLev
 
 def _leaves(selected: BoolArray) -> TreeLeaves:
     episode, node = np.nonzero(selected)
-    return TreeLeaves(_frozen(episode.astype(np.int64)), _frozen(node.astype(np.int64)))
+    return TreeLeaves(frozen_table(episode.astype(np.int64)), frozen_table(node.astype(np.int64)))
 
 
 def compile_trees(trees: Sequence[BehaviourTree]) -> CompiledTrees:
@@ -340,69 +273,16 @@ def compile_trees(trees: Sequence[BehaviourTree]) -> CompiledTrees:
             module, *values = _leaf_row(entry.node)
             modules[episode, index] = module
             reals[:, episode, index] = values
-    parameter, p, w, rho = (_frozen(np.array(row)) for row in reals)
+    parameter, p, w, rho = (frozen_table(np.array(row)) for row in reals)
     return CompiledTrees(
-        node_type=_frozen(node_types), module=_frozen(modules), parameter=parameter, p=p, w=w,
+        node_type=frozen_table(node_types), module=frozen_table(modules), parameter=parameter,
+        p=p, w=w,
         success_probability=rho, levels=_tree_levels(flats, sink),
         paths=tuple(tuple(entry.path for entry in flat) for flat in flats),
         conditions=_leaves(node_types == NodeType.CONDITION),
         actions=_leaves(node_types == NodeType.ACTION),
         explorations=_leaves((node_types == NodeType.ACTION)
                              & (modules == Behaviour.EXPLORATION)))
-
-
-def _fill_state(tables: dict[str, NDArray], episode: int, index: int, state: State) -> None:
-    tables['behaviour'][episode, index] = int(state.behaviour)
-    tables['parameter'][episode, index] = _behaviour_parameter(state.behaviour, state.parameters)
-    tables['num_transitions'][episode, index] = len(state.transitions)
-    for number, transition in enumerate(state.transitions):
-        slot = (episode, index, number)
-        tables['condition'][slot] = int(transition.condition)
-        tables['p'][slot] = _parameter(transition.parameters, 'p')
-        tables['w'][slot] = _parameter(transition.parameters, 'w')
-        tables['target'][slot] = transition.target
-
-
-def compile_state_machines(machines: Sequence[StateMachine]) -> CompiledStateMachines:
-    """Compile PFSMs, one per episode, into state and transition tables.
-
-    Args:
-        machines: B state machines.
-
-    Returns:
-        The batch's `CompiledStateMachines`.
-    """
-    num_states = max(len(machine.states) for machine in machines)
-    num_slots = max([len(s.transitions) for m in machines for s in m.states] + [1])
-    states_shape, slots_shape = (len(machines), num_states), (len(machines), num_states, num_slots)
-    tables: dict[str, NDArray] = {
-        'behaviour': np.full(states_shape, NO_MODULE, dtype=np.int64),
-        'parameter': np.zeros(states_shape),
-        'num_transitions': np.zeros(states_shape, dtype=np.int64),
-        'condition': np.full(slots_shape, NO_MODULE, dtype=np.int64),
-        'p': np.zeros(slots_shape), 'w': np.zeros(slots_shape),
-        'target': np.zeros(slots_shape, dtype=np.int64),
-    }
-    for episode, machine in enumerate(machines):
-        for index, state in enumerate(machine.states):
-            _fill_state(tables, episode, index, state)
-    return CompiledStateMachines(**{name: _frozen(table) for name, table in tables.items()})
-
-
-def compile_networks(networks: Sequence[NeuralNetwork]) -> CompiledNetworks:
-    """Compile EvoStick networks, one per episode.
-
-    Args:
-        networks: B networks.
-
-    Returns:
-        The batch's `CompiledNetworks`.
-    """
-    weights = np.array([network.input_weights for network in networks], dtype=np.float64)
-    biases = np.array([network.biases for network in networks], dtype=np.float64)
-    return CompiledNetworks(
-        input_weights=_frozen(weights.reshape(len(networks), NUM_OUTPUTS, NUM_INPUTS)),
-        biases=_frozen(biases.reshape(len(networks), NUM_OUTPUTS)))
 
 
 def has_maple_structure(tree: BehaviourTree) -> bool:
@@ -449,36 +329,4 @@ def compile_maple_trees(trees: Sequence[BehaviourTree]) -> CompiledMapleTrees:
             tables['condition_node'][slot] = condition
             tables['behaviour'][slot], tables['parameter'][slot], *_ = (
                 _leaf_row(flat[action].node))
-    return CompiledMapleTrees(**{name: _frozen(table) for name, table in tables.items()})
-
-
-_COMPILERS = ((BehaviourTree, compile_trees), (StateMachine, compile_state_machines),
-              (NeuralNetwork, compile_networks))
-
-
-def compile_software(software: Sequence[ControlSoftware]) -> CompiledSoftware:
-    """Compile a batch of control software, one per episode, all of one kind.
-
-    Args:
-        software: B trees, B state machines or B networks.
-
-    Returns:
-        `CompiledTrees`, `CompiledStateMachines` or `CompiledNetworks`.
-
-    Raises:
-        CompileError: if the batch is empty, holds something that is not control software,
-            or mixes kinds (naming the first episode whose kind differs from episode 0's).
-    """
-    batch = list(software)
-    if not batch:
-        raise CompileError('software: expected at least one control software, got none')
-    for kind, compiler in _COMPILERS:
-        if isinstance(batch[0], kind):
-            for episode, item in enumerate(batch):
-                if not isinstance(item, kind):
-                    raise CompileError(
-                        f'software[{episode}]: expected {kind.__name__} like software[0] '
-                        f'(one kind per batch), got {type(item).__name__}')
-            return compiler(batch)
-    raise CompileError(f'software[0]: expected control software, got {batch[0]!r}')
-
+    return CompiledMapleTrees(**{name: frozen_table(table) for name, table in tables.items()})

@@ -20,13 +20,18 @@ mapped linearly from [0, 1] to [-0.12, 0.12] m/s: v = 0.24 s - 0.12. Left wheel 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
+from typing import ClassVar
 
 import numpy as np
 
-from maple_controller.execution.compiled import CompiledNetworks
-from maple_controller.input_processing import ModuleInputs, RawSensors
-from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
+from maple_controller.execution.executor import ExecutorError, StepPlan
+from maple_controller.execution.networks.compile import CompiledNetworks
+from maple_controller.input_processing import ModuleInputs
+from maple_controller.modules.catalogue import ModuleProfile
+from maple_controller.randomness import StepDraws, Stream
+from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S, SensorReadings
 from maple_controller.software.neural_network import NUM_INPUTS
 from maple_controller.validation import FloatArray
 
@@ -49,7 +54,7 @@ def squashed_neighbour_count(neighbour_count: FloatArray) -> FloatArray:
     return 1.0 - 2.0 / (1.0 + np.exp(np.asarray(neighbour_count, dtype=np.float64)))
 
 
-def network_inputs(readings: RawSensors, inputs: ModuleInputs) -> FloatArray:
+def network_inputs(readings: SensorReadings, inputs: ModuleInputs) -> FloatArray:
     """Return the 24 network inputs of every robot, input-major (see the module docstring).
 
     Args:
@@ -90,7 +95,7 @@ def network_wheel_speeds(networks: CompiledNetworks, network_input: FloatArray) 
     return (2.0 * MAX_WHEEL_SPEED_M_S * output - MAX_WHEEL_SPEED_M_S).transpose(1, 2, 0)
 
 
-def step_networks(networks: CompiledNetworks, readings: RawSensors,
+def step_networks(networks: CompiledNetworks, readings: SensorReadings,
                   inputs: ModuleInputs) -> FloatArray:
     """Run every robot's network once: `network_wheel_speeds` of `network_inputs`.
 
@@ -103,3 +108,33 @@ def step_networks(networks: CompiledNetworks, readings: RawSensors,
         (B, N, 2) float64 [left, right] wheel speeds in m/s.
     """
     return network_wheel_speeds(networks, network_inputs(readings, inputs))
+
+
+@dataclass(frozen=True, eq=False)
+class NetworkExecutor:
+    """The networks' forward pass behind the `Executor` protocol (no state, no draws).
+
+    Attributes:
+        compiled: the compiled batch.
+    """
+
+    compiled: CompiledNetworks
+    streams: ClassVar[tuple[Stream, ...]] = ()
+    reads_sensors: ClassVar[bool] = True
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+        return self.compiled.num_episodes
+
+    def initial_state(self, num_robots: int) -> None:
+        """Networks remember nothing between steps."""
+        return None
+
+    def plan(self, readings: SensorReadings | None, inputs: ModuleInputs, state: None,
+             draws: StepDraws | None, profile: ModuleProfile) -> StepPlan:
+        """Run the networks (`step_networks`); the plan calls no behaviour."""
+        if readings is None:
+            raise ExecutorError('networks read the raw sensors: expected readings, got None')
+        wheels = step_networks(self.compiled, readings, inputs)
+        return StepPlan(None, lambda _: (wheels, None))

@@ -4,7 +4,7 @@ from hypothesis import given, settings
 import pytest
 
 from maple_controller.modules.catalogue import Behaviour, Condition
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,
@@ -22,7 +22,7 @@ from maple_controller.software.behavior_tree import (
     validate,
 )
 from maple_controller.software.parameters import SoftwareError
-from maple_controller.software.tree_tick import tick
+from oracles.tree_tick import tick
 from support.software import maple_trees, SHAPES
 
 S, F, R = NodeStatus.SUCCESS, NodeStatus.FAILURE, NodeStatus.RUNNING

@@ -5,13 +5,13 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import CompileError
 from maple_controller.execution.controller import (
     BatchController,
     ControllerError,
     make_controller,
     MixedController,
 )
+from maple_controller.execution.tables import CompileError
 from maple_controller.input_processing import initial_input_state, process_readings
 from maple_controller.modules.catalogue import CatalogueError
 from maple_controller.randomness import SeedError

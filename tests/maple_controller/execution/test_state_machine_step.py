@@ -3,20 +3,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import compile_state_machines
-from maple_controller.execution.fsm_executor import (
+from maple_controller.execution.state_machines.compile import compile_state_machines
+from maple_controller.execution.state_machines.step import (
     choose_transition,
-    fired_transitions,
     initial_machine_state,
     NO_TRANSITION,
-    step_machines,
-    transition_keys,
-    transition_order,
 )
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.catalogue import AUTOMODE, Behaviour, Condition
-from maple_controller.modules.conditions import evaluate_condition
 from maple_controller.software.state_machine import State, StateMachine, Transition
+from oracles.modules import evaluate_condition
+from support.executors import fired_transitions, step_machines, transition_keys, transition_order
 
 V = 0.12
 ALWAYS = (Condition.FIXED_PROBABILITY, {'p': 1.0})

@@ -11,8 +11,8 @@ general trees with memory nodes and negations):
    (seed, robot, step, node index), so a leaf that is reachable but not ticked this time
    has the outcome it would have had if ticked.
 3. `resolve_tick`: bottom-up statuses, then top-down the nodes actually ticked and the new
-   memory, exactly as `software.tree_tick.tick` (the scalar oracle) does.
-4. `run_actions`: the last action ticked drives the wheels, each robot's driver run in one
+   memory, exactly as a scalar recursive tick does (the test oracle).
+4. `plan_actions`: the last action ticked drives the wheels, each robot's driver run in one
    table-driven pass over all behaviours (a root that returns SUCCESS or FAILURE stops
    the robot for the step); every ticked action updates its own behaviour state (one
    instance per action node, never reset), which only exploration has: every exploration
@@ -24,26 +24,37 @@ sink of `CompiledTrees`), robot.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import enum
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.execution.compiled import CompiledTrees, IntArray, TreeLevel
+from maple_controller.execution.executor import Executor, keyed, ran, StepPlan
+from maple_controller.execution.tables import IntArray
+from maple_controller.execution.trees._maple_tick import MapleTreeExecutor
+from maple_controller.execution.trees.compile import (
+    compile_maple_trees,
+    compile_trees,
+    CompiledTrees,
+    has_maple_structure,
+    TreeLevel,
+)
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import (
     BehaviourCall,
     BehaviourState,
     explore,
     initial_behaviour_state,
-    run_behaviour_call,
 )
 from maple_controller.modules.catalogue import ModuleProfile
 from maple_controller.modules.conditions import condition_probability
-from maple_controller.randomness import step_draws, StepDraws, Stream, uniform_from_step_keys
-from maple_controller.software.behavior_tree import NodeType
-from maple_controller.validation import BoolArray, FloatArray
+from maple_controller.randomness import StepDraws, Stream, uniform_from_step_keys
+from maple_controller.reference_model import SensorReadings
+from maple_controller.software.behaviour_tree import BehaviourTree, NodeType
+from maple_controller.validation import BoolArray
 
 StatusArray = NDArray[np.int8]
 
@@ -211,33 +222,9 @@ def resolve_tick(trees: CompiledTrees, memory: IntArray, success: BoolArray) -> 
     return TickResolution(status[:, 0, :], ticked, new_memory)
 
 
-def leaf_success(
-    trees: CompiledTrees, inputs: ModuleInputs, candidates: BoolArray, seeds: NDArray[np.uint64],
-    robot_ids: IntArray, step: int, profile: ModuleProfile,
-) -> BoolArray:
-    """Evaluate every condition leaf of the batch for every robot in one pass.
-
-    Condition draws use the node index as the draw slot; action successes (rho > 0) are
-    keyed draws on `Stream.ACTION_SUCCESS`, also slotted by node index. A leaf that is not
-    a candidate is evaluated too (its keyed draw changes nothing) and reported False.
-
-    Args:
-        trees: the compiled batch.
-        inputs: (B, N) module inputs of this step.
-        candidates: (B, M + 1, N) bool, the leaves to decide (from `reachable_nodes`).
-        seeds: (B,) uint64 episode seeds.
-        robot_ids: (B, N) int64 robot ids.
-        step: the control step.
-        profile: the module profile.
-
-    Returns:
-        (B, M + 1, N) bool, the `success` argument of `resolve_tick` (False off candidates).
-    """
-    draws = step_draws(seeds, robot_ids, step, TREE_STREAMS)
-    return keyed_leaf_success(trees, inputs, candidates, draws, profile)
 
 
-def keyed_leaf_success(trees: CompiledTrees, inputs: ModuleInputs, candidates: BoolArray,
+def leaf_success(trees: CompiledTrees, inputs: ModuleInputs, candidates: BoolArray,
                        draws: StepDraws, profile: ModuleProfile) -> BoolArray:
     """Return `leaf_success` with this step's draws keyed already (`TREE_STREAMS`)."""
     success = np.zeros(candidates.shape, dtype=np.bool_)
@@ -265,34 +252,6 @@ def _driver(trees: CompiledTrees, resolution: TickResolution) -> IntArray:
     return np.where(resolution.status == _RUNNING, driver, -1)
 
 
-def run_actions(
-    trees: CompiledTrees, inputs: ModuleInputs, resolution: TickResolution,
-    state: BehaviourState, seeds: NDArray[np.uint64], robot_ids: IntArray, step: int,
-    profile: ModuleProfile,
-) -> tuple[FloatArray, BehaviourState]:
-    """Run every action leaf's behaviour in one pass; keep what the ticked ones did.
-
-    A behaviour is a pure function of its inputs and state, and only exploration has state:
-    so the driver runs once per robot for the wheels, and every exploration leaf runs for
-    every robot, keeping its new state where it was ticked.
-
-    Args:
-        trees: the compiled batch.
-        inputs: (B, N) module inputs of this step.
-        resolution: this tick's control flow.
-        state: (B, M + 1, N) behaviour state of each action node.
-        seeds: (B,) uint64 episode seeds.
-        robot_ids: (B, N) int64 robot ids.
-        step: the control step.
-        profile: the module profile.
-
-    Returns:
-        (B, N, 2) float64 [left, right] wheel speeds in m/s (0 where the root did not
-        return RUNNING), and the new behaviour state.
-    """
-    draws = step_draws(seeds, robot_ids, step, TREE_STREAMS)
-    call, behaviour = plan_actions(trees, inputs, resolution, state, draws, profile)
-    return run_behaviour_call(call, inputs, profile).wheel_speeds_m_s, behaviour
 
 
 def plan_actions(
@@ -324,33 +283,8 @@ def plan_actions(
     return call, BehaviourState(turn_steps_left, turn_left)
 
 
-def tick_trees(
-    trees: CompiledTrees, inputs: ModuleInputs, state: TreeState, seeds: NDArray[np.uint64],
-    robot_ids: IntArray, step: int, profile: ModuleProfile,
-) -> tuple[FloatArray, TreeState]:
-    """Tick every robot's tree once.
-
-    Args:
-        trees: the compiled batch.
-        inputs: (B, N) module inputs of this step.
-        state: the state returned by the previous tick, or `initial_tree_state`.
-        seeds: (B,) uint64 episode seeds.
-        robot_ids: (B, N) int64 robot ids (the key of every random draw).
-        step: the control step.
-        profile: the module profile.
-
-    Returns:
-        (B, N, 2) float64 [left, right] wheel speeds in m/s, and the new state.
-    """
-    draws = step_draws(seeds, robot_ids, step, TREE_STREAMS)
-    return keyed_tick_trees(trees, inputs, state, draws, profile)
 
 
-def keyed_tick_trees(trees: CompiledTrees, inputs: ModuleInputs, state: TreeState,
-                     draws: StepDraws, profile: ModuleProfile) -> tuple[FloatArray, TreeState]:
-    """Return `tick_trees` with this step's draws keyed already (`TREE_STREAMS`)."""
-    call, new_state = plan_tick(trees, inputs, state, draws, profile)
-    return run_behaviour_call(call, inputs, profile).wheel_speeds_m_s, new_state
 
 
 def plan_tick(trees: CompiledTrees, inputs: ModuleInputs, state: TreeState, draws: StepDraws,
@@ -361,7 +295,52 @@ def plan_tick(trees: CompiledTrees, inputs: ModuleInputs, state: TreeState, draw
     together with other batches' calls.
     """
     candidates = reachable_nodes(trees, state.memory)
-    success = keyed_leaf_success(trees, inputs, candidates, draws, profile)
+    success = leaf_success(trees, inputs, candidates, draws, profile)
     resolution = resolve_tick(trees, state.memory, success)
     call, behaviour = plan_actions(trees, inputs, resolution, state.behaviour, draws, profile)
     return call, TreeState(resolution.memory, behaviour)
+
+
+@dataclass(frozen=True, eq=False)
+class TreeExecutor:
+    """The general tick behind the `Executor` protocol (any well-formed tree).
+
+    Attributes:
+        compiled: the compiled batch.
+    """
+
+    compiled: CompiledTrees
+    streams: ClassVar[tuple[Stream, ...]] = TREE_STREAMS
+    reads_sensors: ClassVar[bool] = False
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+        return self.compiled.num_episodes
+
+    def initial_state(self, num_robots: int) -> TreeState:
+        """Return `initial_tree_state` of the batch."""
+        return initial_tree_state(self.compiled, num_robots)
+
+    def plan(self, readings: SensorReadings | None, inputs: ModuleInputs, state: TreeState,
+             draws: StepDraws | None, profile: ModuleProfile) -> StepPlan:
+        """Plan one tick (`plan_tick`); see `Executor.plan`."""
+        call, new_state = plan_tick(self.compiled, inputs, state, keyed(draws), profile)
+        return StepPlan(call, lambda output: (ran(output).wheel_speeds_m_s, new_state))
+
+
+def tree_executor(trees: Sequence[BehaviourTree]) -> Executor:
+    """Compile a batch of trees, one per episode, for the tick that fits them.
+
+    Trees all of Maple's own structure get Maple's short tick (`_maple_tick`), any other
+    batch the general one: both give the same commands bit for bit.
+
+    Args:
+        trees: B well-formed trees.
+
+    Returns:
+        A `MapleTreeExecutor` or a `TreeExecutor`.
+    """
+    if all(map(has_maple_structure, trees)):
+        return MapleTreeExecutor(compile_maple_trees(trees))
+    return TreeExecutor(compile_trees(trees))

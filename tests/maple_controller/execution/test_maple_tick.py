@@ -5,19 +5,18 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import (
+from maple_controller.execution.controller import BatchController, make_controller
+from maple_controller.execution.tables import CompileError
+from maple_controller.execution.trees._maple_tick import driving_branch, MapleTreeExecutor
+from maple_controller.execution.trees.compile import (
     compile_maple_trees,
     compile_trees,
-    CompiledMapleTrees,
-    CompiledTrees,
-    CompileError,
     has_maple_structure,
 )
-from maple_controller.execution.controller import BatchController, make_controller
-from maple_controller.execution.maple_tree_executor import driving_branch
+from maple_controller.execution.trees.tick import TreeExecutor
 from maple_controller.modules.catalogue import Behaviour, Condition, profile_by_name
 from maple_controller.software.automode_string import parse_software
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,
@@ -109,8 +108,9 @@ def test_the_driving_branch_follows_the_sequence_star_over_selectors(count, memo
 
 def general_and_maple_controllers(trees, profile, num_robots):
     profile_values = profile_by_name(profile)
-    return (BatchController(compile_trees(trees), profile_values, num_robots),
-            BatchController(compile_maple_trees(trees), profile_values, num_robots))
+    return (BatchController(TreeExecutor(compile_trees(trees)), profile_values, num_robots),
+            BatchController(MapleTreeExecutor(compile_maple_trees(trees)), profile_values,
+                            num_robots))
 
 
 @settings(max_examples=25, deadline=None)
@@ -132,5 +132,5 @@ def test_the_short_tick_equals_the_general_tick_bit_for_bit(trees, profile, seed
 def test_make_controller_gives_maple_trees_the_short_tick_and_other_trees_the_general_one():
     maple = parse_software(BT_EXAMPLE)
     variant = BehaviourTree(SequenceStar((negated_branch(),)))
-    assert isinstance(make_controller([maple, maple], num_robots=2).compiled, CompiledMapleTrees)
-    assert isinstance(make_controller([maple, variant], num_robots=2).compiled, CompiledTrees)
+    assert isinstance(make_controller([maple, maple], num_robots=2).executor, MapleTreeExecutor)
+    assert isinstance(make_controller([maple, variant], num_robots=2).executor, TreeExecutor)

@@ -2,7 +2,7 @@
 
 Maple's trees (`TreeArchitecture.MAPLE`: a sequence* root over 1-4 selectors of (condition,
 action), actions that never succeed) allow a tick far shorter than the general one of
-`tree_executor`, with the same result bit for bit:
+`tick`, with the same result bit for bit:
 
 - the root resumes at the branch it remembers, m; a branch whose condition fires
   returns SUCCESS and the root moves on; the first branch k >= m whose condition does not
@@ -13,7 +13,7 @@ action), actions that never succeed) allow a tick far shorter than the general o
 So one tick ticks at most one action, the driver, whose behaviour gives the wheels and is
 the only behaviour whose state may change. Every condition of the batch is evaluated for
 every robot in one table-driven pass, with the draw keyed by its node index (preorder) as
-in `tree_executor`, so a condition's outcome does not depend on whether it is ticked.
+in `tick`, so a condition's outcome does not depend on whether it is ticked.
 
 Branch-by-robot arrays are shaped (B, K + 1, N): episode, branch (the last column the sink
 of `CompiledMapleTrees`), robot.
@@ -22,10 +22,13 @@ of `CompiledMapleTrees`), robot.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from maple_controller.execution.compiled import CompiledMapleTrees, IntArray
+from maple_controller.execution.executor import keyed, ran, StepPlan
+from maple_controller.execution.tables import IntArray
+from maple_controller.execution.trees.compile import CompiledMapleTrees
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import (
     BehaviourCall,
@@ -36,6 +39,7 @@ from maple_controller.modules.behaviours import (
 from maple_controller.modules.catalogue import ModuleProfile
 from maple_controller.modules.conditions import condition_probability
 from maple_controller.randomness import StepDraws, Stream, uniform_from_step_keys
+from maple_controller.reference_model import SensorReadings
 from maple_controller.validation import BoolArray
 
 MAPLE_TREE_STREAMS = (Stream.CONDITION_PROBABILITY, Stream.EXPLORATION_TURN_STEPS)
@@ -156,3 +160,34 @@ def finish_maple_tick(trees: CompiledMapleTrees, state: MapleTreeState, driver: 
     turn_left.reshape(-1)[cells] = output.state.turn_left
     memory = np.where(driver == trees.sink, 0, driver)
     return MapleTreeState(memory, BehaviourState(turn_steps_left, turn_left))
+
+
+@dataclass(frozen=True, eq=False)
+class MapleTreeExecutor:
+    """Maple's short tick behind the `Executor` protocol (trees of Maple's own structure).
+
+    Attributes:
+        compiled: the compiled batch.
+    """
+
+    compiled: CompiledMapleTrees
+    streams: ClassVar[tuple[Stream, ...]] = MAPLE_TREE_STREAMS
+    reads_sensors: ClassVar[bool] = False
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+        return self.compiled.num_episodes
+
+    def initial_state(self, num_robots: int) -> MapleTreeState:
+        """Return `initial_maple_tree_state` of the batch."""
+        return initial_maple_tree_state(self.compiled, num_robots)
+
+    def plan(self, readings: SensorReadings | None, inputs: ModuleInputs,
+             state: MapleTreeState, draws: StepDraws | None, profile: ModuleProfile
+             ) -> StepPlan:
+        """Plan one tick (`plan_maple_tick`); see `Executor.plan`."""
+        call, driver = plan_maple_tick(self.compiled, inputs, state, keyed(draws), profile)
+        return StepPlan(call, lambda output: (
+            ran(output).wheel_speeds_m_s,
+            finish_maple_tick(self.compiled, state, driver, ran(output))))

@@ -1,0 +1,1 @@
+"""EvoStick networks: compiled to weight tables and run over (B, N) robots."""

@@ -1,0 +1,1 @@
+"""Behaviour trees: compiled to node tables and ticked over (B, N) robots."""
