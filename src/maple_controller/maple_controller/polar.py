@@ -20,7 +20,7 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap_unsigned_from_atan2(angle_rad: FloatArray) -> FloatArray:
-    """Wrap angles in [-pi, pi] (as atan2 gives them) into [0, 2 pi], as ARGoS' `UnsignedNormalize`.
+    """Wrap atan2's angles, in [-pi, pi], into [0, 2 pi] as ARGoS' `UnsignedNormalize` does.
 
     There the normalisation moves only the negative angles, each by one addition of 2 pi
     (numpy's mod of a in [-pi, 0) by 2 pi is exactly a + 2 pi): fewer operations.

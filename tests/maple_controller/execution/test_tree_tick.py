@@ -11,7 +11,6 @@ from maple_controller.execution.trees.tick import (
     reachable_nodes,
     resolve_tick,
     TickResolution,
-    TickStatus,
 )
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import initial_behaviour_state
@@ -33,8 +32,7 @@ from oracles.tree_tick import tick
 from support.executors import leaf_success, run_actions, tick_trees
 from support.software import general_trees, maple_trees
 
-STATUS = {NodeStatus.SUCCESS: TickStatus.SUCCESS, NodeStatus.FAILURE: TickStatus.FAILURE,
-          NodeStatus.RUNNING: TickStatus.RUNNING}
+STATUS = {status: status for status in NodeStatus}
 ALWAYS = ConditionNode(Condition.FIXED_PROBABILITY, {'p': 1.0})
 NEVER = ConditionNode(Condition.FIXED_PROBABILITY, {'p': 0.0})
 STOP = ActionNode(Behaviour.STOP)
@@ -163,8 +161,8 @@ def test_maple_tick_table_with_scripted_conditions():
     compiled = compile_trees([tree])
     resolutions, _ = vector_run(compiled, [[scripts]], 1)
     statuses = [int(r.status[0, 0]) for r in resolutions]
-    assert statuses == [TickStatus.RUNNING, TickStatus.RUNNING, TickStatus.SUCCESS,
-                        TickStatus.RUNNING]
+    assert statuses == [NodeStatus.RUNNING, NodeStatus.RUNNING, NodeStatus.SUCCESS,
+                        NodeStatus.RUNNING]
     assert [int(r.memory[0, 0, 0]) for r in resolutions] == [0, 1, 0, 0]
 
 

@@ -43,12 +43,12 @@ class TreeError(LocatedError):
 
 
 @enum.unique
-class NodeStatus(enum.Enum):
-    """What a node returns when ticked."""
+class NodeStatus(enum.IntEnum):
+    """What a node returns when ticked, valued as the tick's status arrays hold it."""
 
-    SUCCESS = 'success'
-    FAILURE = 'failure'
-    RUNNING = 'running'
+    SUCCESS = 0
+    FAILURE = 1
+    RUNNING = 2
 
 
 @enum.unique

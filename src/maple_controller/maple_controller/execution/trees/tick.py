@@ -26,7 +26,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-import enum
 from typing import ClassVar
 
 import numpy as np
@@ -53,7 +52,7 @@ from maple_controller.modules.catalogue import ModuleProfile
 from maple_controller.modules.conditions import condition_probability
 from maple_controller.randomness import StepDraws, Stream, uniform_from_step_keys
 from maple_controller.reference_model import SensorReadings
-from maple_controller.software.behaviour_tree import BehaviourTree, NodeType
+from maple_controller.software.behaviour_tree import BehaviourTree, NodeStatus, NodeType
 from maple_controller.validation import BoolArray
 
 StatusArray = NDArray[np.int8]
@@ -67,15 +66,7 @@ _CONDITION_STREAM, _SUCCESS_STREAM, _TURN_STREAM = TREE_STREAMS
 # Plain ints and module names: reading an enum member is slow in hot loops (Python 3.11).
 
 
-class TickStatus(enum.IntEnum):
-    """A node's status as a small integer, for status arrays."""
-
-    SUCCESS = 0
-    FAILURE = 1
-    RUNNING = 2
-
-
-_SUCCESS, _FAILURE, _RUNNING = (int(status) for status in TickStatus)
+_SUCCESS, _FAILURE, _RUNNING = (int(status) for status in NodeStatus)
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,7 +88,7 @@ class TickResolution:
     """The control flow of one tick, given the leaves' outcomes.
 
     Attributes:
-        status: (B, N) int8 `TickStatus` of each robot's root.
+        status: (B, N) int8 `NodeStatus` of each robot's root.
         ticked: (B, M + 1, N) bool, the nodes ticked (the sink column is meaningless).
         memory: (B, M + 1, N) int64, the memory after the tick.
     """
