@@ -33,6 +33,7 @@ from maple_controller.software.behaviour_tree import (
     Composite,
     COMPOSITES,
     ConditionNode,
+    MAX_TREE_DEPTH,
     Negation,
     Node,
     node_type,
@@ -63,6 +64,7 @@ from maple_controller.software.state_machine import (
     target_from_code,
     Transition,
 )
+from maple_controller.user_input import excerpt
 
 FSM_SWITCH = '--fsm-config'
 BT_SWITCH = '--bt-config'
@@ -83,7 +85,7 @@ class AutomodeStringError(SoftwareError):
 
     def __init__(self, index: int, token: str | None, expected: str) -> None:
         self.index, self.token, self.expected = index, token, expected
-        where = '(end of string)' if token is None else repr(token)
+        where = '(end of string)' if token is None else excerpt(token)
         super().__init__(f'token {index} {where}: expected {expected}')
 
 
@@ -267,6 +269,8 @@ def _read_control(reader: _Reader, kind: NodeType, node_id: str, name: str) -> N
 
 
 def _read_node(reader: _Reader, node_id: str) -> Node:
+    if len(node_id) > MAX_TREE_DEPTH:
+        raise reader.fail(f'a tree at most {MAX_TREE_DEPTH} levels deep')
     kind = NodeType(reader.integer(f'--n{node_id}', f'type of node {node_id}', 0,
                                    len(NodeType) - 1))
     if kind is NodeType.ACTION:
@@ -416,4 +420,4 @@ def format_software(software: ControlSoftware, with_switch: bool = True) -> str:
         return format_behaviour_tree(software, with_switch)
     if isinstance(software, NeuralNetwork):
         return format_neural_network(software, with_switch)
-    raise SoftwareError(f'expected control software, got {software!r}')
+    raise SoftwareError(f'expected control software, got {excerpt(software)}')

@@ -37,6 +37,9 @@ from maple_controller.software.parameters import (
 MAX_BRANCHES = 4
 """Maple and its variants have 1-4 subtrees under the root (paper, Maple's structure)."""
 
+MAX_TREE_DEPTH = 32
+"""Deepest tree the formats read (Maple's trees are 3 levels deep, general ones a few more)."""
+
 
 class TreeError(LocatedError):
     """A tree that is malformed or breaks an architecture's structure. Names the node's path."""

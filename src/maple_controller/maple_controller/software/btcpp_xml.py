@@ -37,6 +37,7 @@ from maple_controller.software.behaviour_tree import (
     child_paths,
     COMPOSITES,
     ConditionNode,
+    MAX_TREE_DEPTH,
     Negation,
     Node,
     node_type,
@@ -48,6 +49,7 @@ from maple_controller.software.parameters import (
     LocatedError,
     parse_number,
 )
+from maple_controller.user_input import excerpt
 
 DEFAULT_TREE_ID = 'MapleTree'
 SUCCESS_PROBABILITY_PORT = 'success_probability'
@@ -176,11 +178,13 @@ def _main_tree(document: ElementTree.Element) -> ElementTree.Element:
     chosen = [tree for tree in trees if wanted is None or tree.get('ID') == wanted]
     if len(chosen) != 1:
         raise XmlFormatError('xml', f'expected one <BehaviorTree> (main_tree_to_execute '
-                             f'{wanted!r}), found {len(chosen)}')
+                             f'{excerpt(wanted)}), found {len(chosen)}')
     return chosen[0]
 
 
 def _read_element(element: ElementTree.Element, path: str) -> Node:
+    if path.count('.') > MAX_TREE_DEPTH:
+        raise XmlFormatError(path, f'expected a tree at most {MAX_TREE_DEPTH} levels deep')
     tag = element.tag
     if tag in _MODULES:
         if len(element):
@@ -206,11 +210,11 @@ def _check_attributes(element: ElementTree.Element, ports: tuple[str, ...], path
     for attribute in element.attrib:
         if attribute not in ports and attribute not in _IGNORED_ATTRIBUTES:
             allowed = ', '.join(ports) or 'none'
-            raise XmlFormatError(path, f'<{element.tag}> has no port {attribute!r} '
+            raise XmlFormatError(path, f'<{element.tag}> has no port {excerpt(attribute)} '
                                  f'(ports: {allowed})')
     for port in ports:
         if port not in element.attrib:
-            raise XmlFormatError(path, f'<{element.tag}> misses port {port!r}')
+            raise XmlFormatError(path, f'<{element.tag}> misses port {excerpt(port)}')
 
 
 def _read_leaf(element: ElementTree.Element, spec: ModuleSpec, path: str) -> Node:
@@ -223,7 +227,7 @@ def _read_leaf(element: ElementTree.Element, spec: ModuleSpec, path: str) -> Nod
         value = parse_number(text, parameter.kind is ParameterType.INTEGER)
         if value is None or not parameter.contains(value):
             raise XmlFormatError(path, f'<{element.tag}> port {parameter.name}: expected '
-                                 f'{describe_domain(parameter)}, got {text!r}')
+                                 f'{describe_domain(parameter)}, got {excerpt(text)}')
         values.append((parameter.name, value))
     if not is_action:
         return ConditionNode(spec.module, tuple(values))  # type: ignore[arg-type]
@@ -231,5 +235,5 @@ def _read_leaf(element: ElementTree.Element, spec: ModuleSpec, path: str) -> Nod
     rho = parse_number(text, integer=False)
     if rho is None or not 0.0 <= rho <= 1.0:
         raise XmlFormatError(path, f'<{element.tag}> port {SUCCESS_PROBABILITY_PORT}: expected '
-                             f'a real in [0, 1], got {text!r}')
+                             f'a real in [0, 1], got {excerpt(text)}')
     return ActionNode(spec.module, tuple(values), rho)  # type: ignore[arg-type]

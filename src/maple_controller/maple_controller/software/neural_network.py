@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import math
 
 from maple_controller.software.parameters import LocatedError
+from maple_controller.user_input import excerpt
 
 INPUT_NAMES: tuple[str, ...] = (
     *(f'proximity_{k}' for k in range(8)), *(f'light_{k}' for k in range(8)),
@@ -48,7 +49,7 @@ class NeuralNetwork:
         if not isinstance(self.weights, tuple) or len(self.weights) != NUM_WEIGHTS:
             count = len(self.weights) if isinstance(self.weights, tuple) else self.weights
             raise NetworkError(
-                'weights', f'expected a tuple of {NUM_WEIGHTS} weights, got {count!r}')
+                'weights', f'expected a tuple of {NUM_WEIGHTS} weights, got {excerpt(count)}')
         for index, weight in enumerate(self.weights):
             problem = weight_problem(weight)
             if problem:
@@ -68,7 +69,7 @@ class NeuralNetwork:
 
 def weight_problem(weight: object) -> str | None:
     """Return what is wrong with a weight, or None when it is a real in [-5, 5]."""
-    expected = f'expected a real in [-{WEIGHT_BOUND:g}, {WEIGHT_BOUND:g}], got {weight!r}'
+    expected = f'expected a real in [-{WEIGHT_BOUND:g}, {WEIGHT_BOUND:g}], got {excerpt(weight)}'
     if isinstance(weight, bool) or not isinstance(weight, (int, float)):
         return expected
     if not math.isfinite(weight) or not -WEIGHT_BOUND <= weight <= WEIGHT_BOUND:

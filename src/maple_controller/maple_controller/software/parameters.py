@@ -13,6 +13,7 @@ from maple_controller.modules.catalogue import (
     Parameter,
     ParameterType,
 )
+from maple_controller.user_input import excerpt, MAX_NUMBER_LENGTH
 
 
 class SoftwareError(ValueError):
@@ -58,10 +59,13 @@ def parameter_problem(parameter: Parameter, value: object) -> str | None:
     Returns:
         None, or a phrase such as 'expected an integer in 1-100, got 0'.
     """
-    expected = f'expected {describe_domain(parameter)}, got {value!r}'
+    expected = f'expected {describe_domain(parameter)}, got {excerpt(value)}'
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return expected
-    return None if parameter.contains(float(value)) else expected
+    try:
+        return None if parameter.contains(float(value)) else expected
+    except OverflowError:  # an integer beyond float64
+        return expected
 
 
 def parameter_values(module: Behaviour | Condition,
@@ -117,14 +121,15 @@ def parse_number(text: str, integer: bool) -> float | None:
     """Return the number written in `text`, or None if it is not one.
 
     Args:
-        text: decimal text (no `nan`, `inf`, underscores or spaces).
+        text: decimal text (no `nan`, `inf`, underscores or spaces), at most
+            `MAX_NUMBER_LENGTH` characters.
         integer: accept integer literals only.
 
     Returns:
         The value as a float, or None.
     """
     pattern = _INTEGER if integer else _REAL
-    if not pattern.fullmatch(text):
+    if len(text) > MAX_NUMBER_LENGTH or not pattern.fullmatch(text):
         return None
     try:
         value = float(int(text)) if integer else float(text)

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import format_software, parse_software
 from maple_controller.software.btcpp_xml import from_btcpp_xml
 from maple_controller.software.parameters import SoftwareError
 from maple_controller.software.yaml_format import from_yaml_dict
+from maple_controller.user_input import InputError, load_yaml, read_text_file
 
 _YAML_SUFFIXES = ('.yaml', '.yml')
 _XML_SUFFIXES = ('.xml',)
@@ -35,13 +34,16 @@ def load_software(text_or_path: str) -> ControlSoftware:
         raise SoftwareError(f"'{text_or_path}' is neither an AutoMoDe string (starting with "
                             "--fsm-config, --bt-config or --nn-config) nor a file")
     try:
+        text = read_text_file(path)
         if path.suffix in _YAML_SUFFIXES:
-            return from_yaml_dict(yaml.safe_load(path.read_text()))
+            return from_yaml_dict(load_yaml(text, str(path)))
         if path.suffix in _XML_SUFFIXES:
-            return from_btcpp_xml(path.read_text())
-        return parse_software(path.read_text().strip())
-    except (SoftwareError, yaml.YAMLError) as error:
-        raise SoftwareError(f'{path}: {error}') from error
+            return from_btcpp_xml(text)
+        return parse_software(text.strip())
+    except InputError as error:
+        raise SoftwareError(str(error)) from None
+    except SoftwareError as error:
+        raise SoftwareError(f'{path}: {error}') from None
 
 
 def canonical_string(software: ControlSoftware) -> str:

@@ -54,6 +54,7 @@ from maple_controller.software.parameters import (
     SoftwareError,
 )
 from maple_controller.software.state_machine import State, StateMachine, Transition
+from maple_controller.user_input import excerpt
 
 YamlDict = dict[str, object]
 """A YAML mapping as `yaml.safe_load` returns it."""
@@ -80,7 +81,7 @@ def to_yaml_dict(software: ControlSoftware) -> YamlDict:
         return {'type': 'state_machine', 'states': [_state_dict(s) for s in software.states]}
     if isinstance(software, NeuralNetwork):
         return {'type': 'neural_network', 'weights': list(software.weights)}
-    raise SoftwareError(f'expected control software, got {software!r}')
+    raise SoftwareError(f'expected control software, got {excerpt(software)}')
 
 
 def _parameters_dict(module: Behaviour | Condition, values: ParameterValues) -> YamlDict:
@@ -142,7 +143,8 @@ def from_yaml_dict(data: object) -> ControlSoftware:
     if kind == 'neural_network':
         fields = _fields(data, '', ('type', 'weights'))
         return NeuralNetwork(_read_weights(fields['weights']))
-    raise YamlFormatError('type', f'expected one of {", ".join(SOFTWARE_TYPES)}, got {kind!r}')
+    raise YamlFormatError('type', f'expected one of {", ".join(SOFTWARE_TYPES)}, '
+                                  f'got {excerpt(kind)}')
 
 
 def _structure(build: Callable[[], ControlSoftware]) -> ControlSoftware:
@@ -160,7 +162,7 @@ def _join(path: str, key: str) -> str:
 
 def _fields(data: object, path: str, keys: tuple[str, ...]) -> Mapping[str, object]:
     if not isinstance(data, Mapping):
-        raise YamlFormatError(path or 'software', f'expected a mapping, got {data!r}')
+        raise YamlFormatError(path or 'software', f'expected a mapping, got {excerpt(data)}')
     for key in data:
         if key not in keys:
             raise YamlFormatError(_join(path, str(key)),
@@ -173,7 +175,7 @@ def _fields(data: object, path: str, keys: tuple[str, ...]) -> Mapping[str, obje
 
 def _list(data: object, path: str) -> list[object]:
     if not isinstance(data, list):
-        raise YamlFormatError(path, f'expected a list, got {data!r}')
+        raise YamlFormatError(path, f'expected a list, got {excerpt(data)}')
     return data
 
 
@@ -184,20 +186,21 @@ def _module(name: object, path: str, modules: type[Behaviour] | type[Condition]
         if spec.name == name:
             return spec.module
     allowed = ', '.join(spec.name for spec in specs)
-    raise YamlFormatError(path, f'expected one of {allowed}, got {name!r}')
+    raise YamlFormatError(path, f'expected one of {allowed}, got {excerpt(name)}')
 
 
 def _read_parameters(data: object, path: str, module: Behaviour | Condition) -> ParameterValues:
     spec = module_spec(module)
     names = tuple(parameter.name for parameter in spec.parameters)
     if not isinstance(data, Mapping):
-        raise YamlFormatError(path, f'expected a mapping of {spec.name} parameters, got {data!r}')
+        raise YamlFormatError(path, f'expected a mapping of {spec.name} parameters, '
+                                    f'got {excerpt(data)}')
     fields = _fields(data, path, names)
     for parameter in spec.parameters:
         problem = parameter_problem(parameter, fields[parameter.name])
         if parameter.kind is ParameterType.INTEGER and not isinstance(fields[parameter.name],
                                                                       int):
-            problem = problem or f'expected an integer, got {fields[parameter.name]!r}'
+            problem = problem or f'expected an integer, got {excerpt(fields[parameter.name])}'
         if problem:
             raise YamlFormatError(_join(path, parameter.name), problem)
     return tuple((name, float(fields[name])) for name in names)  # type: ignore[arg-type]
@@ -209,7 +212,8 @@ def _read_node(data: object, path: str) -> Node:
     kind = _NODE_NAMES.get(data['node']) if isinstance(data['node'], str) else None
     if kind is None:
         raise YamlFormatError(_join(path, 'node'),
-                              f'expected one of {", ".join(_NODE_NAMES)}, got {data["node"]!r}')
+                              f'expected one of {", ".join(_NODE_NAMES)}, '
+                              f'got {excerpt(data["node"])}')
     if kind is NodeType.ACTION:
         return _read_action(data, path)
     if kind is NodeType.CONDITION:
@@ -233,7 +237,7 @@ def _read_action(data: Mapping[str, object], path: str) -> ActionNode:
     rho = fields['success_probability']
     if isinstance(rho, bool) or not isinstance(rho, (int, float)) or not 0.0 <= rho <= 1.0:
         raise YamlFormatError(_join(path, 'success_probability'),
-                              f'expected a real in [0, 1], got {rho!r}')
+                              f'expected a real in [0, 1], got {excerpt(rho)}')
     return ActionNode(behaviour, parameters, float(rho))
 
 
@@ -253,7 +257,8 @@ def _read_transition(data: object, path: str) -> Transition:
     parameters = _read_parameters(fields['parameters'], _join(path, 'parameters'), condition)
     target = fields['target']
     if isinstance(target, bool) or not isinstance(target, int):
-        raise YamlFormatError(_join(path, 'target'), f'expected a state index, got {target!r}')
+        raise YamlFormatError(_join(path, 'target'),
+                              f'expected a state index, got {excerpt(target)}')
     return Transition(condition, parameters, target)
 
 

@@ -1,0 +1,154 @@
+"""Reading what users hand the suite: bounded text files and YAML, checked before parsing.
+
+Every file a user names (control software, missions, parameter files, cluster
+configurations, a run folder's records) is read through here, so that the bounds are the same
+everywhere and a bad file is one `InputError` naming the file and the bound it broke, never a
+traceback, a hang or a machine's worth of memory: a file too large or not a regular file
+(`/dev/zero`), text that is not UTF-8, YAML nested too deep or whose aliases expand too far
+(a "billion laughs" document). Messages quote at most a short excerpt of the input.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+import stat
+
+import yaml
+
+MAX_FILE_BYTES = 1 << 20
+"""Largest user file read (1 MiB): the largest software, mission or parameter file is a few kB."""
+
+MAX_NESTING_DEPTH = 64
+"""Deepest nesting of YAML collections accepted (a tree's depth is a few levels per node)."""
+
+MAX_YAML_NODES = 100_000
+"""Most YAML nodes a document may hold once every alias is expanded."""
+
+MAX_NUMBER_LENGTH = 40
+"""Longest numeral read from text: a float64 needs at most 24 characters."""
+
+_EXCERPT_LENGTH = 40
+
+_BYTE_ORDER_MARKS = (
+    (b'\xff\xfe\x00\x00', 'UTF-32'), (b'\x00\x00\xfe\xff', 'UTF-32'),
+    (b'\xff\xfe', 'UTF-16'), (b'\xfe\xff', 'UTF-16'),
+)
+
+
+class InputError(ValueError):
+    """A user's file or text that cannot be read: names it and what is wrong."""
+
+
+def excerpt(value: object, limit: int = _EXCERPT_LENGTH) -> str:
+    """Return `repr(value)`, cut to about `limit` characters, for error messages."""
+    text = repr(value)
+    return text if len(text) <= limit else f'{text[:limit]}... ({len(text)} characters)'
+
+
+def read_text_file(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> str:
+    """Return the text of a user's file: a regular file of at most `max_bytes`, in UTF-8.
+
+    Args:
+        path: the file.
+        max_bytes: the largest size accepted.
+
+    Raises:
+        InputError: naming the file: missing, not a regular file, larger than `max_bytes`
+            (the bound named), UTF-16 or UTF-32, not UTF-8, or holding NUL bytes.
+    """
+    file = Path(path)
+    try:
+        info = file.stat()
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError(f'{file}: not a regular file')
+        if info.st_size > max_bytes:
+            raise InputError(f'{file}: {info.st_size} bytes, more than the {max_bytes} '
+                             'bytes a file may hold')
+        with file.open('rb') as stream:
+            data = stream.read(max_bytes + 1)
+    except OSError as error:
+        raise InputError(f'{file}: cannot be read ({error.strerror})') from None
+    if len(data) > max_bytes:
+        raise InputError(f'{file}: more than the {max_bytes} bytes a file may hold')
+    return decode_text(data, str(file))
+
+
+def decode_text(data: bytes, source: str) -> str:
+    """Return `data` decoded as UTF-8 (a UTF-8 byte-order mark is dropped).
+
+    Raises:
+        InputError: naming `source` and the encoding found, or the offset of the first byte
+            that is not UTF-8, or a NUL byte (binary data).
+    """
+    for mark, encoding in _BYTE_ORDER_MARKS:
+        if data.startswith(mark):
+            raise InputError(f'{source}: the text is {encoding}; save it as UTF-8')
+    try:
+        text = data.decode('utf-8-sig')
+    except UnicodeDecodeError as error:
+        raise InputError(f'{source}: not UTF-8 text (byte {error.start} is '
+                         f'0x{data[error.start]:02x}); save it as UTF-8') from None
+    if '\x00' in text:
+        raise InputError(f'{source}: holds NUL bytes; expected text')
+    return text
+
+
+def load_yaml(text: str, source: str, max_depth: int = MAX_NESTING_DEPTH,
+              max_nodes: int = MAX_YAML_NODES) -> object:
+    """Return the YAML document in `text`, as `yaml.safe_load` does, after checking its extent.
+
+    The document's events are scanned first (without building anything): nesting deeper
+    than `max_depth`, or more than `max_nodes` nodes once aliases are expanded, is refused
+    before the document is built, so neither a deep nor an alias-bomb document can exhaust
+    the stack or the memory of what reads it.
+
+    Args:
+        text: the document.
+        source: the file or field it came from, for messages.
+        max_depth: the deepest nesting of collections accepted.
+        max_nodes: the most nodes accepted, aliases expanded.
+
+    Raises:
+        InputError: naming `source`, the line and the problem or the bound.
+    """
+    try:
+        _check_extent(text, source, max_depth, max_nodes)
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise InputError(f'{source}: {_yaml_problem(error)}') from None
+    except TypeError as error:  # e.g. a mapping key PyYAML cannot hash
+        raise InputError(f'{source}: not a YAML document this suite reads ({error})') from None
+
+
+def _check_extent(text: str, source: str, max_depth: int, max_nodes: int) -> None:
+    anchored: dict[str, int] = {}
+    open_collections: list[tuple[str | None, int]] = []
+    nodes = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(event, yaml.AliasEvent):
+            nodes += anchored.get(event.anchor, 1)
+        elif isinstance(event, yaml.ScalarEvent):
+            nodes += 1
+            if event.anchor:
+                anchored[event.anchor] = 1
+        elif isinstance(event, yaml.CollectionStartEvent):
+            open_collections.append((event.anchor, nodes))
+            nodes += 1
+            if len(open_collections) > max_depth:
+                raise InputError(f'{source}: line {event.start_mark.line + 1}: nested deeper '
+                                 f'than {max_depth} levels')
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, start = open_collections.pop()
+            if anchor:
+                anchored[anchor] = nodes - start
+        if nodes > max_nodes:
+            raise InputError(f'{source}: more than {max_nodes} YAML nodes once its aliases '
+                             'are expanded')
+
+
+def _yaml_problem(error: yaml.YAMLError) -> str:
+    mark = getattr(error, 'problem_mark', None)
+    problem = getattr(error, 'problem', None) or 'not valid YAML'
+    if mark is None:
+        return str(problem)
+    return f'line {mark.line + 1}, column {mark.column + 1}: {problem}'
