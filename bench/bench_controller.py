@@ -7,7 +7,7 @@ B = 32 episodes of N = 20 robots, on the same pre-generated synthetic readings:
 
 1. `make_controller(...).step` (input processing plus the vectorised executor);
 2. the same work robot by robot (`oracles.scalar_controller.run_scalar`): the same batched
-   input processing, then for every robot `software.tree_tick.tick` (the scalar reference
+   input processing, then for every robot `oracles.tree_tick.tick` (the scalar reference
    interpreter) with leaves decided and behaviours run by the same module functions on that
    robot alone, or a scalar PFSM step that tests transitions lazily in the keyed order.
 

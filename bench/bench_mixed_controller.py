@@ -46,14 +46,14 @@ from bench_controller import CHOCOLATE_PFSM, MAPLE_TREE
 import numpy as np
 
 from maple_controller.allocator import keep_freed_memory
-from maple_controller.execution.compiled import compile_trees
 from maple_controller.execution.controller import BatchController, make_controller
+from maple_controller.execution.trees.compile import compile_trees
 from maple_controller.input_processing import initial_input_state, process_readings
 from maple_controller.modules.catalogue import profile_by_name
 from maple_controller.reference_model import READINGS_FIELDS, SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import parse_software
-from maple_controller.software.behavior_tree import BehaviourTree
+from maple_controller.software.behaviour_tree import BehaviourTree
 from maple_controller.software.neural_network import NeuralNetwork
 from maple_controller.software.state_machine import StateMachine
 from maple_design.methods.evostick import initial_weights

@@ -2,7 +2,7 @@
 
 Robot by robot, on the same batched input processing as the controller:
 
-- a Maple (or any) tree is ticked by `software.tree_tick.tick` (the scalar reference
+- a Maple (or any) tree is ticked by `oracles.tree_tick.tick` (the scalar reference
   interpreter), with leaves decided and behaviours run by the same module functions on that
   robot alone (`ScalarTreeRobot`);
 - a Chocolate PFSM runs its state's behaviour, then (not on an entry step) tests its
@@ -21,20 +21,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from maple_controller.execution.compiled import flatten_tree
-from maple_controller.execution.fsm_executor import transition_order
+from maple_controller.execution.trees.compile import flatten_tree
 from maple_controller.input_processing import initial_input_state, ModuleInputs, process_readings
-from maple_controller.modules.behaviours import (
-    behaviour_function,
-    BehaviourState,
-    initial_behaviour_state,
-)
+from maple_controller.modules.behaviours import BehaviourState, initial_behaviour_state
 from maple_controller.modules.catalogue import ModuleProfile, profile_by_name
-from maple_controller.modules.conditions import evaluate_condition
 from maple_controller.randomness import Stream, uniform
 from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,
@@ -42,8 +36,10 @@ from maple_controller.software.behavior_tree import (
     NodeStatus,
 )
 from maple_controller.software.state_machine import MAX_TRANSITIONS, StateMachine
-from maple_controller.software.tree_tick import tick
 from maple_controller.validation import FloatArray
+from oracles.modules import behaviour_function, evaluate_condition
+from oracles.tree_tick import tick
+from support.executors import transition_order
 
 PROFILE = 'automode'
 """The module profile the scalar interpreters run (the bench's)."""

@@ -5,23 +5,18 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from maple_controller.execution.compiled import compile_trees
-from maple_controller.execution.tree_executor import (
+from maple_controller.execution.trees.compile import compile_trees
+from maple_controller.execution.trees.tick import (
     initial_tree_state,
-    leaf_success,
     reachable_nodes,
     resolve_tick,
-    run_actions,
-    tick_trees,
     TickResolution,
-    TickStatus,
 )
 from maple_controller.input_processing import ModuleInputs
-from maple_controller.modules.behaviours import exploration, initial_behaviour_state
+from maple_controller.modules.behaviours import initial_behaviour_state
 from maple_controller.modules.catalogue import AUTOMODE, Behaviour, Condition
-from maple_controller.modules.conditions import evaluate_condition
 from maple_controller.randomness import Stream, uniform
-from maple_controller.software.behavior_tree import (
+from maple_controller.software.behaviour_tree import (
     ActionNode,
     BehaviourTree,
     ConditionNode,
@@ -32,11 +27,12 @@ from maple_controller.software.behavior_tree import (
     SequenceStar,
     TreeArchitecture,
 )
-from maple_controller.software.tree_tick import tick
+from oracles.modules import evaluate_condition, exploration
+from oracles.tree_tick import tick
+from support.executors import leaf_success, run_actions, tick_trees
 from support.software import general_trees, maple_trees
 
-STATUS = {NodeStatus.SUCCESS: TickStatus.SUCCESS, NodeStatus.FAILURE: TickStatus.FAILURE,
-          NodeStatus.RUNNING: TickStatus.RUNNING}
+STATUS = {status: status for status in NodeStatus}
 ALWAYS = ConditionNode(Condition.FIXED_PROBABILITY, {'p': 1.0})
 NEVER = ConditionNode(Condition.FIXED_PROBABILITY, {'p': 0.0})
 STOP = ActionNode(Behaviour.STOP)
@@ -165,8 +161,8 @@ def test_maple_tick_table_with_scripted_conditions():
     compiled = compile_trees([tree])
     resolutions, _ = vector_run(compiled, [[scripts]], 1)
     statuses = [int(r.status[0, 0]) for r in resolutions]
-    assert statuses == [TickStatus.RUNNING, TickStatus.RUNNING, TickStatus.SUCCESS,
-                        TickStatus.RUNNING]
+    assert statuses == [NodeStatus.RUNNING, NodeStatus.RUNNING, NodeStatus.SUCCESS,
+                        NodeStatus.RUNNING]
     assert [int(r.memory[0, 0, 0]) for r in resolutions] == [0, 1, 0, 0]
 
 
