@@ -57,7 +57,7 @@ def test_devices_and_directories_are_not_read(tmp_path):
     for path in ('/dev/zero', '/dev/urandom', tmp_path):
         with pytest.raises(InputError, match='not a regular file'):
             read_text_file(path)
-    with pytest.raises(InputError, match='cannot be read'):
+    with pytest.raises(InputError, match='cannot read the file'):
         read_text_file(tmp_path / 'missing.yaml')
 
 

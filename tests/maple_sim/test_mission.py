@@ -96,7 +96,7 @@ BAD_CASES = [
     (('robots', 'count'), '20', 'robots.count', 'expected an integer'),
     (('robots', 'count'), 20.5, 'robots.count', 'expected an integer'),
     (('arena', 'side_length'), True, 'arena.side_length', 'expected a number'),
-    (('arena', 'sides'), 2, 'arena.sides', '>= 3'),
+    (('arena', 'sides'), 2, 'arena.sides', 'in 3-64'),
     (('arena', 'wall_thickness'), -0.01, 'arena.wall_thickness', '>= 0'),
     (('floor', 'regions', 1, 'radius'), -0.3, 'floor.regions[1].radius', '> 0'),
     (('floor', 'regions', 1, 'radius'), 0.0, 'floor.regions[1].radius', '> 0'),

@@ -10,6 +10,7 @@ traceback, a hang or a machine's worth of memory: a file too large or not a regu
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from pathlib import Path
 import stat
 
@@ -36,7 +37,38 @@ _BYTE_ORDER_MARKS = (
 
 
 class InputError(ValueError):
-    """A user's file or text that cannot be read: names it and what is wrong."""
+    """A user's file or text that cannot be read: names it, where in it, and what is wrong.
+
+    Attributes:
+        source: the file (or other origin) of the input.
+        line: the line at fault (1 for the first), or None for the input as a whole.
+        problem: what is wrong, without the source and line.
+    """
+
+    def __init__(self, source: str, problem: str, line: int | None = None,
+                 column: int | None = None) -> None:
+        self.source, self.line, self.problem = source, line, problem
+        where = '' if line is None else f'line {line}: ' if column is None else \
+            f'line {line}, column {column}: '
+        super().__init__(f'{source}: {where}{problem}')
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """A safe loader that refuses a key given twice in one mapping, or one it cannot hash."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        """Build the mapping, refusing duplicate keys (PyYAML keeps the last silently)."""
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if not isinstance(key, Hashable):
+                raise yaml.constructor.ConstructorError(
+                    None, None, 'found unhashable key', key_node.start_mark)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f'duplicate key {excerpt(key)}', key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
 
 
 def excerpt(value: object, limit: int = _EXCERPT_LENGTH) -> str:
@@ -60,16 +92,16 @@ def read_text_file(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> str:
     try:
         info = file.stat()
         if not stat.S_ISREG(info.st_mode):
-            raise InputError(f'{file}: not a regular file')
+            raise InputError(str(file), 'not a regular file')
         if info.st_size > max_bytes:
-            raise InputError(f'{file}: {info.st_size} bytes, more than the {max_bytes} '
+            raise InputError(str(file), f'{info.st_size} bytes, more than the {max_bytes} '
                              'bytes a file may hold')
         with file.open('rb') as stream:
             data = stream.read(max_bytes + 1)
     except OSError as error:
-        raise InputError(f'{file}: cannot be read ({error.strerror})') from None
+        raise InputError(str(file), f'cannot read the file ({error.strerror})') from None
     if len(data) > max_bytes:
-        raise InputError(f'{file}: more than the {max_bytes} bytes a file may hold')
+        raise InputError(str(file), f'more than the {max_bytes} bytes a file may hold')
     return decode_text(data, str(file))
 
 
@@ -82,20 +114,22 @@ def decode_text(data: bytes, source: str) -> str:
     """
     for mark, encoding in _BYTE_ORDER_MARKS:
         if data.startswith(mark):
-            raise InputError(f'{source}: the text is {encoding}; save it as UTF-8')
+            raise InputError(source, f'the text is {encoding}; save it as UTF-8')
     try:
         text = data.decode('utf-8-sig')
     except UnicodeDecodeError as error:
-        raise InputError(f'{source}: not UTF-8 text (byte {error.start} is '
+        raise InputError(source, f'not UTF-8 text (byte {error.start} is '
                          f'0x{data[error.start]:02x}); save it as UTF-8') from None
     if '\x00' in text:
-        raise InputError(f'{source}: holds NUL bytes; expected text')
+        raise InputError(source, 'holds NUL bytes; expected text')
     return text
 
 
 def load_yaml(text: str, source: str, max_depth: int = MAX_NESTING_DEPTH,
               max_nodes: int = MAX_YAML_NODES) -> object:
     """Return the YAML document in `text`, as `yaml.safe_load` does, after checking its extent.
+
+    A key given twice in one mapping is an error (PyYAML would keep the last one silently).
 
     The document's events are scanned first (without building anything): nesting deeper
     than `max_depth`, or more than `max_nodes` nodes once aliases are expanded, is refused
@@ -113,11 +147,13 @@ def load_yaml(text: str, source: str, max_depth: int = MAX_NESTING_DEPTH,
     """
     try:
         _check_extent(text, source, max_depth, max_nodes)
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as error:
-        raise InputError(f'{source}: {_yaml_problem(error)}') from None
-    except TypeError as error:  # e.g. a mapping key PyYAML cannot hash
-        raise InputError(f'{source}: not a YAML document this suite reads ({error})') from None
+        mark = getattr(error, 'problem_mark', None)
+        problem = getattr(error, 'problem', None) or 'not valid YAML'
+        if mark is None:
+            raise InputError(source, problem) from None
+        raise InputError(source, problem, mark.line + 1, mark.column + 1) from None
 
 
 def _check_extent(text: str, source: str, max_depth: int, max_nodes: int) -> None:
@@ -135,20 +171,12 @@ def _check_extent(text: str, source: str, max_depth: int, max_nodes: int) -> Non
             open_collections.append((event.anchor, nodes))
             nodes += 1
             if len(open_collections) > max_depth:
-                raise InputError(f'{source}: line {event.start_mark.line + 1}: nested deeper '
-                                 f'than {max_depth} levels')
+                raise InputError(source, f'nested deeper than {max_depth} levels',
+                                 event.start_mark.line + 1)
         elif isinstance(event, yaml.CollectionEndEvent):
             anchor, start = open_collections.pop()
             if anchor:
                 anchored[anchor] = nodes - start
         if nodes > max_nodes:
-            raise InputError(f'{source}: more than {max_nodes} YAML nodes once its aliases '
+            raise InputError(source, f'more than {max_nodes} YAML nodes once its aliases '
                              'are expanded')
-
-
-def _yaml_problem(error: yaml.YAMLError) -> str:
-    mark = getattr(error, 'problem_mark', None)
-    problem = getattr(error, 'problem', None) or 'not valid YAML'
-    if mark is None:
-        return str(problem)
-    return f'line {mark.line + 1}, column {mark.column + 1}: {problem}'

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from maple_controller.user_input import InputError, read_text_file
 from maple_sim.arena.mission_yaml import Field, parse_yaml
 from maple_sim.sensors.noise import SENSOR_NOISE_LEVEL, WHEEL_NOISE_STD_DEV
 
@@ -96,9 +97,9 @@ def read_robot_model(field: Field) -> RobotModel:
                           f'the path of a .yaml robot-model file, got {text!r}')
     path = Path(text) if os.path.isabs(text) else Path(field.source).parent / text
     try:
-        content = path.read_text(encoding='utf-8')
-    except (OSError, UnicodeDecodeError) as error:
-        raise field.error(f'cannot read the robot-model file {path} ({error})') from None
+        content = read_text_file(path)
+    except InputError as error:
+        raise field.error(f'cannot read the robot-model file: {error}') from None
     return parse_robot_model(parse_yaml(content, str(path)), str(path), path.stem)
 
 

@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 
 from maple_controller.reference_model import CONTROL_PERIOD_S
+from maple_controller.user_input import InputError, read_text_file
 from maple_sim.arena.floor import Floor, FloorColor, FloorRegion
 from maple_sim.arena.geometry import Arena, Disc, GeometryError, HalfPlane, Polygon, Region
 from maple_sim.arena.mission_yaml import Field, MissionError, parse_yaml
@@ -23,6 +24,15 @@ from maple_sim.robot_model import read_robot_model, REFERENCE_MODEL, RobotModel
 
 __all__ = ['Light', 'load_mission', 'Mission', 'MissionError', 'Objective', 'parse_mission',
            'shipped_missions']
+
+MAX_ROBOTS = 1000
+"""The largest swarm a mission may hold (the paper's have 20; the swarm-size bench 80)."""
+
+MAX_SIDES = 64
+"""The most sides of the arena's regular polygon (the paper's arena is a dodecagon)."""
+
+MAX_DURATION_S = 3600.0
+"""The longest episode a mission may ask for (the paper's last 120 s)."""
 
 MAX_PLACEMENT_COVERAGE = 0.4
 """Largest fraction of the placement disc the robots' bodies may cover.
@@ -142,9 +152,9 @@ def load_mission(name_or_path: str | os.PathLike[str]) -> Mission:
             text.endswith(('.yaml', '.yml')):
         path = Path(text)
         try:
-            content = path.read_text(encoding='utf-8')
-        except (OSError, UnicodeDecodeError) as error:
-            raise MissionError(str(path), '', f'cannot read the mission file ({error})') from None
+            content = read_text_file(path)
+        except InputError as error:
+            raise MissionError(str(path), '', error.problem) from None
         return parse_mission(parse_yaml(content, str(path)), str(path), path.stem)
     if text not in shipped_missions():
         raise MissionError(text, '', f'no such shipped mission; known: {list(shipped_missions())}'
@@ -187,7 +197,7 @@ def parse_mission(document: object, source: str, name: str) -> Mission:
 
 def _read_arena(field: Field) -> Arena:
     entries = field.mapping(('sides', 'side_length', 'wall_thickness'))
-    sides = entries['sides'].integer(3)
+    sides = entries['sides'].integer(3, MAX_SIDES)
     side_length = entries['side_length'].number(0.0, strict=True)
     thickness = entries['wall_thickness'].number(0.0)
     try:
@@ -255,7 +265,7 @@ def _read_light(field: Field) -> Light:
 
 def _read_robots(field: Field, arena: Arena) -> tuple[int, Disc]:
     entries = field.mapping(('count', 'placement_disc'))
-    count = entries['count'].integer(1)
+    count = entries['count'].integer(1, MAX_ROBOTS)
     disc_field = entries['placement_disc']
     disc_entries = disc_field.mapping(('center', 'radius'))
     radius = disc_entries['radius'].number(0.0, strict=True)
@@ -272,7 +282,7 @@ def _read_robots(field: Field, arena: Arena) -> tuple[int, Disc]:
 
 
 def _read_duration(field: Field) -> float:
-    duration = field.number(0.0, strict=True)
+    duration = field.bounded_number(MAX_DURATION_S)
     steps = duration / CONTROL_PERIOD_S
     if steps < 1.0 or abs(steps - round(steps)) > _DURATION_TOLERANCE * steps:
         raise field.error(f'expected a whole number of {CONTROL_PERIOD_S} s control steps, '

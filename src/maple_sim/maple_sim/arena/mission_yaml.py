@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import math
 from typing import cast
 
-import yaml
+from maple_controller.user_input import excerpt, InputError, load_yaml
 
 
 class MissionError(ValueError):
@@ -31,30 +31,17 @@ class MissionError(ValueError):
         super().__init__(f'{where}: {expected}')
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """A safe YAML loader that rejects a key given twice in one mapping."""
-
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
-        """Build the mapping, refusing duplicate keys (PyYAML keeps the last silently)."""
-        seen = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f'duplicate key {key!r}', key_node.start_mark)
-            seen.add(key)
-        return super().construct_mapping(node, deep=deep)
-
-
 def parse_yaml(text: str, source: str) -> object:
-    """Return the document in `text`, or raise MissionError naming `source` and the line."""
+    """Return the document in `text`, or raise MissionError naming `source` and the line.
+
+    Read as every user's YAML is (`user_input.load_yaml`): bounded depth and alias expansion,
+    no key given twice.
+    """
     try:
-        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.YAMLError as error:
-        mark = getattr(error, 'problem_mark', None)
-        line = f'line {mark.line + 1}' if mark is not None else ''
-        problem = getattr(error, 'problem', None) or str(error)
-        raise MissionError(source, line, f'not valid YAML: {problem}') from None
+        return load_yaml(text, source)
+    except InputError as error:
+        line = '' if error.line is None else f'line {error.line}'
+        raise MissionError(source, line, f'not valid YAML: {error.problem}') from None
 
 
 @dataclass(frozen=True)
@@ -89,8 +76,8 @@ class Field:
             MissionError: if the value is not a mapping, a key is unknown or one is missing.
         """
         if not isinstance(self.value, dict):
-            raise self.error(f'expected a mapping with keys {list(required)}, '
-                             f'got {_describe(self.value)}')
+            found = _describe(self.value) if self.path else f'a {type(self.value).__name__}'
+            raise self.error(f'expected a mapping with keys {list(required)}, got {found}')
         allowed = required + optional
         for key in self.value:
             if key not in allowed:
@@ -112,21 +99,33 @@ class Field:
         value = self.value
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(f'expected a number, got {_describe(value)}')
-        number = float(value)
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond float64
+            number = math.inf
         if not math.isfinite(number):
-            raise self.error(f'expected a finite number, got {number}')
+            raise self.error(f'expected a finite number, got {_describe(value)}')
         if number < minimum or (strict and number == minimum):
             relation = '>' if strict else '>='
             raise self.error(f'expected a number {relation} {minimum:g}, got {number:g}')
         return number
 
-    def integer(self, minimum: int) -> int:
-        """Return an integer >= minimum, or raise MissionError."""
+    def integer(self, minimum: int, maximum: int) -> int:
+        """Return an integer in [minimum, maximum], or raise MissionError naming the bounds."""
         if isinstance(self.value, bool) or not isinstance(self.value, int):
             raise self.error(f'expected an integer, got {_describe(self.value)}')
-        if self.value < minimum:
-            raise self.error(f'expected an integer >= {minimum}, got {self.value}')
+        if not minimum <= self.value <= maximum:
+            raise self.error(f'expected an integer in {minimum}-{maximum}, '
+                             f'got {_describe(self.value)}')
         return int(self.value)
+
+    def bounded_number(self, maximum: float) -> float:
+        """Return a finite number in (0, maximum], or raise MissionError naming the bound."""
+        number = self.number(0.0, strict=True)
+        if number > maximum:
+            raise self.error(f'expected a number > 0 and at most {maximum:g}, '
+                             f'got {_describe(self.value)}')
+        return number
 
     def string(self) -> str:
         """Return a non-empty string, or raise MissionError."""
@@ -154,5 +153,4 @@ def _describe(value: object) -> str:
         return f'a {type(value).__name__}'
     if value is None:
         return 'nothing (null)'
-    text = repr(value)
-    return f'{text[:40]}...' if len(text) > 43 else text
+    return excerpt(value)
