@@ -3,8 +3,9 @@
 Run: `ros2_ws/enter python bench/bench_sensor_loop.py [--mission foraging] [--calls 40]
 [--episodes 32] [--snapshot-steps 0 30 100 300] [--batch-sizes 1 8 32]`.
 
-The baseline is `sensor_loop.py`: the four RM1.1 sensors written robot by robot, ray by
-ray, peer by peer in Python floats, with the suite's keyed noise and loss draws. The poses
+The baseline is the test-only oracle `oracles.sensors` (tests/oracles/sensors.py): the four
+RM1.1 sensors written robot by robot, ray by ray, peer by peer in Python floats, with the
+suite's keyed noise and loss draws. The poses
 are real: a `BatchSimulation` of `--episodes` episodes (seeds 1, 2, ...) in which every robot
 drives straight ahead at full speed, so that the swarms reach the walls and pile up against
 them and each other; its poses are taken after each of `--snapshot-steps`.
@@ -33,20 +34,9 @@ from dataclasses import dataclass
 import os
 import time
 
+import _oracle_path  # noqa: F401 (puts tests/ on the path for oracles)
 import numpy as np
 from numpy.typing import NDArray
-from sensor_loop import (
-    light_blocker,
-    line_of_sight,
-    LoopSensing,
-    MATH_MODULE,
-    NUMPY_SCALARS,
-    proximity_hits,
-    sight_of,
-    Swarm,
-    swarm_of,
-    World,
-)
 
 from maple_controller.reference_model import (
     MAX_WHEEL_SPEED_M_S,
@@ -60,6 +50,18 @@ from maple_sim.sensors.noise import seed_array
 from maple_sim.sensors.proximity import PROXIMITY_RANGE_M
 from maple_sim.sensors.suite import BatchSensing
 from maple_sim.simulation import BatchSimulation
+from oracles.sensors import (
+    light_blocker,
+    line_of_sight,
+    LoopSensing,
+    MATH_MODULE,
+    NUMPY_SCALARS,
+    proximity_hits,
+    sight_of,
+    Swarm,
+    swarm_of,
+    World,
+)
 
 FloatArray = NDArray[np.float64]
 Sense = Callable[[FloatArray, FloatArray, int], SensorReadings]

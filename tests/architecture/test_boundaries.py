@@ -72,3 +72,10 @@ def test_the_boundary_check_sees_a_violation(tmp_path):
     module = tmp_path / 'core.py'
     module.write_text('import numpy as np\nfrom rclpy.node import Node\nimport std_msgs.msg\n')
     assert [m for m in imported_modules(module) if is_ros(m)] == ['rclpy.node', 'std_msgs.msg']
+
+
+@pytest.mark.parametrize('path', python_modules('maple_controller'),
+                         ids=lambda v: str(v).split('src/')[-1])
+def test_the_controller_does_not_depend_on_numba(path):
+    # It runs on a robot's own small computer; maple_sim compiles its hash for the sensors.
+    assert 'numba' not in {m.split('.')[0] for m in imported_modules(path)}, path

@@ -67,3 +67,17 @@ def test_bad_seeds_are_rejected_with_the_allowed_range(seed):
 def test_negative_keys_are_rejected():
     with pytest.raises(ValueError, match='step must be non-negative'):
         randomness.uniform(1, Stream.WHEEL_NOISE, 0, -1)
+
+
+@given(st.lists(st.integers(min_value=0, max_value=2**64 - 1), min_size=1, max_size=8),
+       st.integers(min_value=0, max_value=2**63 - 1), st.integers(min_value=0, max_value=99))
+def test_the_hash_functions_give_a_scalar_the_number_of_its_array_element(keys, step, draw):
+    # One source serves numpy arrays here and uint64 scalars in maple_sim's compiled kernels.
+    array = np.array(keys, dtype=np.uint64)
+    with np.errstate(over='ignore'):
+        whole = randomness.unit_interval(randomness.draw_round(
+            randomness.step_round(randomness.mix(array), np.uint64(step)), np.uint64(draw)))
+        for key, expected in zip(array, whole, strict=True):
+            one = randomness.unit_interval(randomness.draw_round(
+                randomness.step_round(randomness.mix(key), np.uint64(step)), np.uint64(draw)))
+            assert one == expected

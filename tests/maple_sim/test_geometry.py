@@ -16,8 +16,8 @@ from maple_sim.arena.geometry import (
     HalfPlane,
     NO_HIT,
     Polygon,
-    ray_circle_distances,
-    ray_segment_distances,
+    ray_circle_distance_m,
+    ray_segment_distance_m,
     RegularPolygon,
 )
 
@@ -38,6 +38,22 @@ coordinates = st.floats(-2.0, 2.0)
 
 def unit(angle):
     return np.array([math.cos(angle), math.sin(angle)])
+
+
+def segment_distance(origin, direction, segment):
+    (ax, ay), (bx, by) = np.asarray(segment, dtype=np.float64).tolist()
+    return ray_segment_distance_m(*map(float, origin), *map(float, direction), ax, ay,
+                                  bx - ax, by - ay)
+
+
+def wall_distances(origin, direction):
+    return np.array([segment_distance(origin, direction, wall)
+                     for wall in ARENA.wall_segments_m()])
+
+
+def circle_distance(origin, direction, centre, radius):
+    return ray_circle_distance_m(*map(float, origin), *map(float, direction),
+                                 *map(float, centre), radius * radius)
 
 
 def test_the_dodecagon_has_the_reference_apothem_and_area():
@@ -138,7 +154,7 @@ def test_the_polygon_holds_regions_inside_it():
 
 
 def test_a_ray_along_x_hits_the_east_wall_face_at_the_inner_apothem():
-    distances = ray_segment_distances([0.0, 0.0], [1.0, 0.0], ARENA.wall_segments_m())
+    distances = wall_distances([0.0, 0.0], [1.0, 0.0])
     assert distances.shape == (12,)
     assert distances.min() == pytest.approx(DODECAGON.apothem_m - 0.005)
     assert np.isfinite(distances).sum() == 1
@@ -146,51 +162,41 @@ def test_a_ray_along_x_hits_the_east_wall_face_at_the_inner_apothem():
 
 def test_a_ray_misses_a_segment_behind_it_or_parallel_to_it():
     segment = np.array([[1.0, -1.0], [1.0, 1.0]])
-    assert ray_segment_distances([0, 0], [1, 0], segment) == 1.0
-    assert ray_segment_distances([0, 0], [-1, 0], segment) == NO_HIT
-    assert ray_segment_distances([0, 0], [0, 1], segment) == NO_HIT
-    assert ray_segment_distances([1, -2], [0, 1], segment) == NO_HIT  # collinear
-    assert ray_segment_distances([0, 1.5], [1, 0], segment) == NO_HIT  # passes beyond its end
+    assert segment_distance([0, 0], [1, 0], segment) == 1.0
+    assert segment_distance([0, 0], [-1, 0], segment) == NO_HIT
+    assert segment_distance([0, 0], [0, 1], segment) == NO_HIT
+    assert segment_distance([1, -2], [0, 1], segment) == NO_HIT  # collinear
+    assert segment_distance([0, 1.5], [1, 0], segment) == NO_HIT  # passes beyond its end
 
 
 def test_a_ray_starting_on_a_segment_hits_it_at_zero():
     segment = np.array([[1.0, -1.0], [1.0, 1.0]])
-    assert ray_segment_distances([1, 0], [1, 0], segment) == 0.0
-
-
-def test_ray_casts_broadcast_over_episodes_robots_and_rays():
-    origins = np.zeros((2, 3, 8, 1, 2))
-    directions = np.broadcast_to(unit(0.3), (2, 3, 8, 1, 2))
-    walls = ray_segment_distances(origins, directions, ARENA.wall_segments_m())
-    assert walls.shape == (2, 3, 8, 12)
-    centers = np.ones((2, 1, 1, 3, 2))
-    discs = ray_circle_distances(origins, directions, centers, 0.035)
-    assert discs.shape == (2, 3, 8, 3)
+    assert segment_distance([1, 0], [1, 0], segment) == 0.0
 
 
 @settings(max_examples=200)
 @given(angles)
 def test_every_ray_from_the_centre_hits_the_walls_between_apothem_and_circumradius(angle):
     inner = ARENA.inner_boundary
-    distance = ray_segment_distances([0.0, 0.0], unit(angle), ARENA.wall_segments_m()).min()
+    distance = wall_distances([0.0, 0.0], unit(angle)).min()
     assert inner.apothem_m - 1e-12 <= distance <= inner.circumradius_m + 1e-12
 
 
 def test_a_ray_enters_a_disc_at_its_near_side():
-    assert ray_circle_distances([0, 0], [1, 0], [1.0, 0.0], 0.25) == pytest.approx(0.75)
-    assert ray_circle_distances([0, 0], [-1, 0], [1.0, 0.0], 0.25) == NO_HIT
-    assert ray_circle_distances([0, 0], [0, 1], [1.0, 0.0], 0.25) == NO_HIT
-    assert ray_circle_distances([0, 0], [1, 0], [1.0, 0.25], 0.25) == pytest.approx(1.0)
+    assert circle_distance([0, 0], [1, 0], [1.0, 0.0], 0.25) == pytest.approx(0.75)
+    assert circle_distance([0, 0], [-1, 0], [1.0, 0.0], 0.25) == NO_HIT
+    assert circle_distance([0, 0], [0, 1], [1.0, 0.0], 0.25) == NO_HIT
+    assert circle_distance([0, 0], [1, 0], [1.0, 0.25], 0.25) == pytest.approx(1.0)
 
 
 def test_a_ray_starting_inside_a_disc_does_not_see_it():
-    assert ray_circle_distances([1.0, 0.0], [1, 0], [1.0, 0.0], 0.25) == NO_HIT
-    assert ray_circle_distances([1.0, 0.1], [0, -1], [1.0, 0.0], 0.25) == NO_HIT
+    assert circle_distance([1.0, 0.0], [1, 0], [1.0, 0.0], 0.25) == NO_HIT
+    assert circle_distance([1.0, 0.1], [0, -1], [1.0, 0.0], 0.25) == NO_HIT
 
 
 @given(coordinates, coordinates, angles, st.floats(0.01, 1.0), coordinates, coordinates)
 def test_a_ray_circle_hit_lies_on_the_circle(ox, oy, angle, radius, cx, cy):
-    distance = float(ray_circle_distances([ox, oy], unit(angle), [cx, cy], radius))
+    distance = circle_distance([ox, oy], unit(angle), [cx, cy], radius)
     if distance != NO_HIT:
         hit = np.array([ox, oy]) + distance * unit(angle)
         assert math.dist(hit, (cx, cy)) == pytest.approx(radius, abs=1e-9)
@@ -200,7 +206,7 @@ def test_a_ray_circle_hit_lies_on_the_circle(ox, oy, angle, radius, cx, cy):
 @given(coordinates, coordinates, angles, coordinates, coordinates, coordinates, coordinates)
 def test_a_ray_segment_hit_lies_on_the_segment(ox, oy, angle, ax, ay, bx, by):
     segment = np.array([[ax, ay], [bx, by]])
-    distance = float(ray_segment_distances([ox, oy], unit(angle), segment))
+    distance = segment_distance([ox, oy], unit(angle), segment)
     if distance != NO_HIT:
         hit = np.array([ox, oy]) + distance * unit(angle)
         length = math.dist((ax, ay), (bx, by))

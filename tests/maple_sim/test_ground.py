@@ -9,7 +9,7 @@ import pytest
 
 from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission
-from maple_sim.sensors.ground import ground_points_m, ground_values
+from maple_sim.sensors.ground import ground_points_m, ground_readings
 from maple_sim.sensors.suite import sense
 
 AGGREGATION = load_mission('aggregation')
@@ -22,8 +22,14 @@ def poses(positions, yaws):
                       yaw_rad=np.array([yaws], dtype=np.float64))
 
 
+def ground_values(robots, mission):
+    return ground_readings(robots.position_m, np.cos(robots.yaw_rad), np.sin(robots.yaw_rad),
+                           mission)
+
+
 def test_the_three_points_sit_3_cm_ahead_at_minus_0_9_0_and_plus_0_9_cm_to_the_left():
-    points = ground_points_m(poses([[0.1, 0.2]], [math.pi / 2]))[0, 0]
+    robot = poses([[0.1, 0.2]], [math.pi / 2])
+    points = ground_points_m(robot.position_m, np.cos(robot.yaw_rad), np.sin(robot.yaw_rad))[0, 0]
     np.testing.assert_allclose(points, [[0.109, 0.23], [0.1, 0.23], [0.091, 0.23]], atol=1e-15)
 
 

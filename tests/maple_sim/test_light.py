@@ -11,8 +11,14 @@ import pytest
 from maple_controller.reference_model import LABEL_ANGLES_RAD
 from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission, parse_mission
-from maple_sim.sensors.light import angular_weights, LIGHT_SENSOR_HEIGHT_M, light_values
+from maple_sim.sensors.light import (
+    angular_weights,
+    light_readings,
+    LIGHT_SENSOR_HEIGHT_M,
+    lights_of,
+)
 from maple_sim.sensors.suite import sense
+from maple_sim.sensors.walls import WallGeometry
 
 FORAGING = load_mission('foraging')  # light of intensity 5 at (0, -1.25, 0.75)
 
@@ -20,6 +26,11 @@ FORAGING = load_mission('foraging')  # light of intensity 5 at (0, -1.25, 0.75)
 def poses(positions, yaws):
     return RobotPoses(position_m=np.array([positions], dtype=np.float64),
                       yaw_rad=np.array([yaws], dtype=np.float64))
+
+
+def light_values(robots, mission):
+    return light_readings(robots.position_m, np.cos(robots.yaw_rad), np.sin(robots.yaw_rad),
+                          lights_of(mission), WallGeometry.of(mission.arena))
 
 
 def with_lights(shipped_document, lights):

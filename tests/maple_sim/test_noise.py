@@ -22,19 +22,27 @@ from maple_controller.randomness import (
     uniform_from_keys,
     uniform_streams,
 )
-from maple_sim.sensors.noise import (
-    NoiseKeys,
-    noisy_readings,
-    noisy_wheel_speeds,
-    seed_array,
-    sensor_noise,
-)
+from maple_controller.world_view import RobotPoses
+from maple_sim.arena.mission import load_mission
+from maple_sim.sensors.noise import NoiseKeys, seed_array
+from maple_sim.sensors.suite import sense
 
 SEEDS = np.array([3, 11], dtype=np.uint64)
+FIELDS = {Stream.PROXIMITY_NOISE: 'proximity', Stream.LIGHT_NOISE: 'light',
+          Stream.GROUND_NOISE: 'ground'}
+
+
+def sensor_noise(seeds, stream, step, num_robots):
+    """The batch's noise of one sensor stream at `step`, (B, N, K)."""
+    return getattr(NoiseKeys.for_episodes(seeds, num_robots).step_noise(step), FIELDS[stream])
+
+
+def noisy_wheel_speeds(speeds, seeds, step):
+    return speeds * NoiseKeys.for_episodes(seeds, speeds.shape[1]).wheel_factors(step)
 
 
 def test_sensor_noise_is_uniform_within_plus_minus_0_05():
-    noise = np.stack([sensor_noise(SEEDS, Stream.PROXIMITY_NOISE, step, 20, 8)
+    noise = np.stack([sensor_noise(SEEDS, Stream.PROXIMITY_NOISE, step, 20)
                       for step in range(100)])  # 32 000 draws
     assert noise.min() >= -0.05 and noise.max() < 0.05
     assert noise.mean() == pytest.approx(0.0, abs=1e-3)
@@ -44,20 +52,23 @@ def test_sensor_noise_is_uniform_within_plus_minus_0_05():
 
 
 def test_a_noise_draw_is_keyed_by_seed_stream_robot_step_and_sensor():
-    noise = sensor_noise(SEEDS, Stream.LIGHT_NOISE, 42, 20, 8)
+    noise = sensor_noise(SEEDS, Stream.LIGHT_NOISE, 42, 20)
     assert noise[1, 7, 5] == 0.05 * (2.0 * uniform(11, Stream.LIGHT_NOISE, 7, 42, 5) - 1.0)
     # The same robot in a smaller swarm or a smaller batch draws the same numbers.
     np.testing.assert_array_equal(noise[1:, :4], sensor_noise(SEEDS[1:], Stream.LIGHT_NOISE,
-                                                              42, 4, 8))
+                                                              42, 4))
     # Other purposes and other steps draw other numbers.
-    assert not np.array_equal(noise, sensor_noise(SEEDS, Stream.PROXIMITY_NOISE, 42, 20, 8))
-    assert not np.array_equal(noise, sensor_noise(SEEDS, Stream.LIGHT_NOISE, 43, 20, 8))
+    assert not np.array_equal(noise, sensor_noise(SEEDS, Stream.PROXIMITY_NOISE, 42, 20))
+    assert not np.array_equal(noise, sensor_noise(SEEDS, Stream.LIGHT_NOISE, 43, 20))
 
 
 def test_noisy_readings_are_clamped_to_0_1():
-    values = np.zeros((2, 20, 3))
-    values[:, :10] = 1.0
-    noisy = noisy_readings(values, SEEDS, Stream.GROUND_NOISE, 0)
+    # 10 robots in the white nest (y < -0.6) and 10 on the black source at (0.75, 0), all
+    # facing +x, their ground sensors 3 cm ahead.
+    x = np.linspace(-0.1, 0.1, 10)
+    position = np.stack([np.concatenate([x, x + 0.7]), np.repeat([-0.9, 0.0], 10)], axis=-1)
+    robots = RobotPoses(position_m=np.stack([position, position]), yaw_rad=np.zeros((2, 20)))
+    noisy = sense(robots, load_mission('foraging'), 0, SEEDS).ground
     assert ((noisy >= 0.0) & (noisy <= 1.0)).all()
     assert (noisy[:, 10:] < 0.05).all() and (noisy[:, :10] > 0.95).all()
     assert (noisy == 0.0).any() and (noisy == 1.0).any()  # the clamp did bite
@@ -87,17 +98,19 @@ def test_seeds_are_checked():
         seed_array([1, -1])
 
 
-def test_noise_keys_draw_the_numbers_of_the_per_sensor_functions_bit_for_bit():
+def test_noise_keys_draw_uniform_and_standard_normal_of_the_full_keys_bit_for_bit():
     keys = NoiseKeys.for_episodes(SEEDS, 20)
     noise = keys.step_noise(17)
-    for field, stream, count in (('proximity', Stream.PROXIMITY_NOISE, 8),
-                                 ('light', Stream.LIGHT_NOISE, 8),
-                                 ('ground', Stream.GROUND_NOISE, 3)):
-        expected = sensor_noise(SEEDS, stream, 17, 20, count)
+    seed, robot = SEEDS[:, None, None], np.arange(20)[None, :, None]
+    for stream, field in FIELDS.items():
+        count = getattr(noise, field).shape[-1]
+        draw = np.arange(count)[None, None, :]
+        expected = 0.05 * (2.0 * uniform(seed, stream, robot, 17, draw) - 1.0)
         assert getattr(noise, field).tobytes() == expected.tobytes(), field
     speeds = np.linspace(-0.12, 0.12, 2 * 20 * 2).reshape(2, 20, 2)
-    assert (speeds * keys.wheel_factors(9)).tobytes() == noisy_wheel_speeds(
-        speeds, SEEDS, 9).tobytes()
+    wheel = np.arange(2)[None, None, :]
+    expected = speeds * (1.0 + 0.05 * standard_normal(seed, Stream.WHEEL_NOISE, robot, 9, wheel))
+    assert (speeds * keys.wheel_factors(9)).tobytes() == expected.tobytes()
     loss = uniform(SEEDS[:, None, None], Stream.RAB_LOSS, np.arange(20)[None, :, None], 17,
                    np.arange(20)[None, None, :])
     assert uniform_from_keys(noise.rab_keys[..., None], 17,

@@ -9,18 +9,13 @@ import pytest
 
 from maple_controller.reference_model import LABEL_ANGLES_RAD, SENSOR_RING_RADIUS_M
 from maple_controller.world_view import RobotPoses
-from maple_sim.arena.geometry import ray_circle_distances, ray_segment_distances
 from maple_sim.arena.mission import load_mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
 from maple_sim.placement import initial_poses
-from maple_sim.sensors.proximity import (
-    proximity_response,
-    proximity_values,
-    ray_angles_rad,
-    ray_hit_distances,
-    ring_rays,
-)
+from maple_sim.sensors.proximity import hit_distances, proximity_response, ray_angles_rad
 from maple_sim.sensors.suite import sense
+from maple_sim.sensors.walls import WallGeometry
+from oracles import sensors
 
 MISSION = load_mission('aggregation')
 ARENA = MISSION.arena
@@ -30,6 +25,14 @@ FACE_X = ARENA.inner_boundary.apothem_m  # the inner face of the wall facing +x
 def poses(positions, yaws):
     return RobotPoses(position_m=np.array([positions], dtype=np.float64),
                       yaw_rad=np.array([yaws], dtype=np.float64))
+
+
+def ray_hit_distances(robots):
+    return hit_distances(robots.position_m, robots.yaw_rad, WallGeometry.of(ARENA))
+
+
+def proximity_values(robots):
+    return proximity_response(ray_hit_distances(robots))
 
 
 def polynomial(d):
@@ -54,7 +57,7 @@ def test_a_wall_2_cm_ahead_of_ray_0_reads_the_polynomial_at_label_angle_17_degre
     # Ray 0 (11.25 deg) points straight at the +x wall: turn the robot by -11.25 deg.
     yaw = -math.radians(11.25)
     robot = poses([[FACE_X - SENSOR_RING_RADIUS_M - 0.02, 0.0]], [yaw])
-    values = proximity_values(robot, ARENA)[0, 0]
+    values = proximity_values(robot)[0, 0]
     assert values[0] == pytest.approx(polynomial(0.02), abs=1e-9)  # 0.4637
     # Rays 1 and 7 leave the ring at +-45 deg to the wall normal.
     slanted = (0.02 + SENSOR_RING_RADIUS_M * (1 - math.cos(math.pi / 4))) / math.cos(math.pi / 4)
@@ -67,7 +70,7 @@ def test_a_wall_2_cm_ahead_of_ray_0_reads_the_polynomial_at_label_angle_17_degre
 
 def test_the_noisy_reading_stays_within_0_05_of_the_model_value():
     robot = poses([[FACE_X - SENSOR_RING_RADIUS_M - 0.02, 0.0]], [-math.radians(11.25)])
-    expected = proximity_values(robot, ARENA)
+    expected = proximity_values(robot)
     for step in range(50):
         noisy = sense(robot, MISSION, step, [3]).proximity
         assert (np.abs(noisy - expected) <= 0.05).all()
@@ -79,24 +82,23 @@ def test_a_peer_1_cm_beyond_the_ring_is_seen_by_the_ray_pointing_at_it():
     centre = (SENSOR_RING_RADIUS_M + 0.01 + EPUCK_RADIUS_M) * np.array(
         [math.cos(angle), math.sin(angle)])
     robots = poses([[0.0, 0.0], centre], [0.0, 0.0])
-    values = proximity_values(robots, ARENA)
+    values = proximity_values(robots)
     assert values[0, 0, 2] == pytest.approx(polynomial(0.01), abs=1e-9)  # 0.7432
     assert values[0, 0, 6] == 0.0  # the opposite ray sees nothing
 
 
 def test_a_robot_far_from_everything_reads_zero():
-    values = proximity_values(poses([[0.0, 0.0], [0.5, 0.5]], [0.3, 2.0]), ARENA)
+    values = proximity_values(poses([[0.0, 0.0], [0.5, 0.5]], [0.3, 2.0]))
     np.testing.assert_array_equal(values, 0.0)
 
 
 def brute_force_hits(robots):
-    origins, directions = ring_rays(robots)
-    walls = ray_segment_distances(origins[..., None, :], directions[..., None, :],
-                                  ARENA.wall_segments_m()).min(axis=-1)
-    peers = ray_circle_distances(origins[:, :, :, None, :], directions[:, :, :, None, :],
-                                 robots.position_m[:, None, None, :, :], EPUCK_RADIUS_M)
-    own = np.eye(robots.position_m.shape[1], dtype=bool)[None, :, None, :]
-    nearest = np.minimum(walls, np.where(own, np.inf, peers).min(axis=-1))
+    """The oracle's rays against every wall and every peer, robot by robot."""
+    world = sensors.World.of(MISSION)
+    nearest = np.array([
+        [[min(hit) for hit in sensors.proximity_hits(world, swarm, robot, every=True)]
+         for robot in range(len(swarm.x))]
+        for swarm in map(sensors.swarm_of, robots.position_m, robots.yaw_rad)])
     return np.where(nearest <= 0.05, nearest, np.inf)
 
 
@@ -105,7 +107,7 @@ def test_casting_only_nearby_walls_and_peers_equals_casting_everything():
     # Squeeze the swarm towards the +x wall so that walls and peers are within reach.
     squeezed = RobotPoses(position_m=0.45 * placed.position_m + [0.6, 0.0],
                           yaw_rad=placed.yaw_rad)
-    hits = ray_hit_distances(squeezed, ARENA)
+    hits = ray_hit_distances(squeezed)
     assert np.isfinite(hits).any()
     np.testing.assert_array_equal(hits, brute_force_hits(squeezed))
 
@@ -118,7 +120,7 @@ def test_crowded_swarms_at_the_walls_read_what_casting_everything_gives(seed):
     centre = rng.uniform(1.05, 1.15) * np.array([np.cos(seed), np.sin(seed)])
     position = centre + rng.uniform(-0.12, 0.12, size=(8, 20, 2))
     robots = RobotPoses(position_m=position, yaw_rad=rng.uniform(-np.pi, np.pi, size=(8, 20)))
-    hits = ray_hit_distances(robots, ARENA)
+    hits = ray_hit_distances(robots)
     assert np.isfinite(hits).sum() > 100
     np.testing.assert_array_equal(hits, brute_force_hits(robots))
 

@@ -1,7 +1,8 @@
-"""The bench's per-robot sensor loop (bench/sensor_loop.py) is a faithful baseline: robot by
-robot, ray by ray, peer by peer, with the suite's keyed draws, it gives `BatchSensing.sense`'s
-readings bit for bit, so the ratio bench_sensor_loop.py prints compares two implementations
-of the same sensors."""
+"""The suite gives the per-robot sensor loop's readings (the oracle `oracles.sensors`) bit for bit.
+
+Robot by robot, ray by ray, peer by peer, with the suite's keyed draws, the loop is a faithful
+reference, so the ratio bench_sensor_loop.py prints compares two implementations of the same
+sensors."""
 
 from __future__ import annotations
 
@@ -16,27 +17,21 @@ from maple_sim.arena.mission import load_mission, parse_mission
 from maple_sim.sensors.noise import seed_array
 from maple_sim.sensors.suite import BatchSensing
 from maple_sim.simulation import BatchSimulation
-from support.bench_modules import bench_module
+from oracles import sensors as loop
 
 FORAGING = load_mission('foraging')
 AGGREGATION = load_mission('aggregation')
 
 
-@pytest.fixture(scope='module')
-def loop():
-    with bench_module('sensor_loop') as module:
-        yield module
-
-
-def both(loop, mission, seeds, num_robots, maths=None):
+def both(mission, seeds, num_robots, maths=None):
     checked = seed_array(seeds)
     missions = (mission,) * len(seeds)
     per_robot = loop.LoopSensing(missions, checked, num_robots, maths or loop.NUMPY_SCALARS)
     return BatchSensing(missions, checked, num_robots), per_robot
 
 
-def assert_same_readings(loop, mission, seeds, position, yaw, steps):
-    suite, per_robot = both(loop, mission, seeds, yaw.shape[1])
+def assert_same_readings(mission, seeds, position, yaw, steps):
+    suite, per_robot = both(mission, seeds, yaw.shape[1])
     for step in steps:
         fast, slow = suite.sense(position, yaw, step), per_robot.sense(position, yaw, step)
         for field in READINGS_FIELDS:
@@ -61,12 +56,12 @@ def low_light_and_polygon(shipped_document):
     return parse_mission(document, 'test.yaml', 'test')
 
 
-def test_it_gives_the_suites_readings_on_a_simulated_swarm(loop):
+def test_it_gives_the_suites_readings_on_a_simulated_swarm():
     seeds = [3, 11]
     simulation = BatchSimulation()
     readings = simulation.reset(FORAGING, seeds)
     command = WheelCommand.from_wheel_speeds(np.full((2, 20, 2), MAX_WHEEL_SPEED_M_S))
-    _, per_robot = both(loop, FORAGING, seeds, 20)
+    _, per_robot = both(FORAGING, seeds, 20)
     touching = 0
     for step in range(61):
         if step:
@@ -78,13 +73,13 @@ def test_it_gives_the_suites_readings_on_a_simulated_swarm(loop):
     assert touching > 0 and readings.rab_received.any()
 
 
-def test_it_gives_the_suites_readings_in_a_dense_cluster_against_a_wall(loop):
+def test_it_gives_the_suites_readings_in_a_dense_cluster_against_a_wall():
     position, yaw = cluster_near_the_south_wall(2, 10, seed=5)
-    assert_same_readings(loop, FORAGING, [1, 2], position, yaw, steps=range(0, 40, 3))
-    assert_same_readings(loop, AGGREGATION, [7, 8], position, yaw, steps=range(5))
+    assert_same_readings(FORAGING, [1, 2], position, yaw, steps=range(0, 40, 3))
+    assert_same_readings(AGGREGATION, [7, 8], position, yaw, steps=range(5))
 
 
-def test_it_follows_wall_occlusion_and_polygon_floors(loop, shipped_document):
+def test_it_follows_wall_occlusion_and_polygon_floors(shipped_document):
     mission = low_light_and_polygon(shipped_document)
     position, yaw = cluster_near_the_south_wall(2, 10, seed=9)
     world = loop.World.of(mission)
@@ -96,14 +91,14 @@ def test_it_follows_wall_occlusion_and_polygon_floors(loop, shipped_document):
             sight = loop.sight_of(swarm, robot, lamp, loop.NUMPY_SCALARS)
             blockers.add(loop.light_blocker(world, swarm, robot, lamp, sight))
     assert lamp.outside and blockers == {None, 'robot', 'wall'}
-    suite, _ = both(loop, mission, [4, 5], 10)
+    suite, _ = both(mission, [4, 5], 10)
     assert (suite.sense(position, yaw, 0).ground < 0.05).any()  # black: only the triangle
-    assert_same_readings(loop, mission, [4, 5], position, yaw, steps=range(3))
+    assert_same_readings(mission, [4, 5], position, yaw, steps=range(3))
 
 
-def test_the_loop_on_the_math_module_agrees_to_1e_9(loop):
+def test_the_loop_on_the_math_module_agrees_to_1e_9():
     position, yaw = cluster_near_the_south_wall(2, 10, seed=13)
-    suite, on_math = both(loop, FORAGING, [1, 2], 10, loop.MATH_MODULE)
+    suite, on_math = both(FORAGING, [1, 2], 10, loop.MATH_MODULE)
     for step in range(5):
         fast, slow = suite.sense(position, yaw, step), on_math.sense(position, yaw, step)
         np.testing.assert_array_equal(fast.rab_received, slow.rab_received)
@@ -112,7 +107,7 @@ def test_the_loop_on_the_math_module_agrees_to_1e_9(loop):
                                        atol=1e-9)
 
 
-def test_it_refuses_a_robot_model_other_than_rm11(loop, shipped_document):
+def test_it_refuses_a_robot_model_other_than_rm11(shipped_document):
     document = copy.deepcopy(shipped_document('foraging'))
     document['robot_model'] = 'pseudo-reality'
     with pytest.raises(ValueError, match='RM1.1 only'):

@@ -1,7 +1,9 @@
-"""The four RM1.1 sensors as a plain per-robot Python loop: the baseline of bench_sensor_loop.py.
+"""The four RM1.1 sensors as a plain per-robot Python loop: the reference the suite is checked on.
 
-What a straightforward implementation of SPEC section 1 does, robot by robot, in Python
-floats, without the vectorised sensor functions of `maple_sim.sensors`:
+The test-only oracle of `maple_sim.sensors` (tests/maple_sim/test_sensor_loop.py and the
+sensor tests check the compiled suite against it; bench/bench_sensor_loop.py times the suite
+against it). What a straightforward implementation of SPEC section 1 does, robot by robot, in
+Python floats, without the compiled kernels of `maple_sim.sensors`:
 
 - proximity: for each of the 8 rays, the nearest wall face and peer body it meets within
   0.05 m of the ring, then the polynomial response (walls and peers farther than a ray can
@@ -13,15 +15,18 @@ floats, without the vectorised sensor functions of `maple_sim.sensors`:
 - range-and-bearing: for each peer within 0.7 m, the loss draw, the line of sight past every
   third robot, the range (cm, minus 7) and the bearing in the receiver frame.
 
-Noise and loss are the suite's keyed draws (`randomness.uniform_from_keys` on the keys of
-`noise.NoiseKeys`), drawn with one small numpy call per robot, so the readings equal
-`BatchSensing.sense`'s. To be equal bit for bit the loop also computes as the vectorised
-code does: the same expressions in the same order; a robot pair's line of sight is traced
+Noise and loss are the suite's keyed draws, `randomness.uniform(seed, stream, robot, step,
+draw)` with one small numpy call per robot and stream, so the readings equal
+`BatchSensing.sense`'s. The ray casts are the arena's own (`geometry.ray_segment_distance_m`
+and `ray_circle_distance_m`, which the kernels compile), run here as plain Python. To be equal
+bit for bit the loop also computes as the compiled code does: the same expressions in the
+same order; a robot pair's line of sight is traced
 from the lower index to the higher, as the suite traces it once per unordered pair; and
 hypot, exp and atan2 are numpy's scalar ufuncs (`NUMPY_SCALARS`), because `math.hypot` (its
 own algorithm) and numpy's SIMD exp and arctan2 differ from each other in the last place
-for some arguments (cos, sin and sqrt agree). `MATH_MODULE` runs the loop on `math`
-instead: faster, equal to within a few ulps.
+for some arguments (cos, sin and sqrt agree). `MATH_MODULE` runs the loop on `math` instead:
+faster, equal to within a few ulps. `proximity_hits(..., every=True)` casts every wall and
+peer, the brute force the kernels' pre-selection is checked against.
 
 Only the reference robot model (RM1.1) is implemented; another model is refused.
 """
@@ -36,7 +41,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.randomness import uniform_from_keys
+from maple_controller.randomness import Stream, uniform, uniform_streams
 from maple_controller.reference_model import (
     GROUND_SENSOR_OFFSETS_M,
     LABEL_ANGLES_RAD,
@@ -49,7 +54,14 @@ from maple_controller.reference_model import (
     SensorReadings,
 )
 from maple_sim.arena.floor import Floor, GRAYSCALE_LEVELS
-from maple_sim.arena.geometry import Disc, HalfPlane, Region
+from maple_sim.arena.geometry import (
+    Disc,
+    HalfPlane,
+    NO_HIT,
+    ray_circle_distance_m,
+    ray_segment_distance_m,
+    Region,
+)
 from maple_sim.arena.mission import Mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
 from maple_sim.sensors.light import (
@@ -59,7 +71,7 @@ from maple_sim.sensors.light import (
     LIGHT_SENSOR_HEIGHT_M,
     WALL_HEIGHT_M,
 )
-from maple_sim.sensors.noise import NoiseKeys, SENSOR_NOISE_LEVEL
+from maple_sim.sensors.noise import SENSOR_NOISE_LEVEL
 from maple_sim.sensors.proximity import (
     PROXIMITY_RANGE_M,
     PROXIMITY_RAY_OFFSET_RAD,
@@ -72,10 +84,6 @@ from maple_sim.sensors.suite import trusted_readings
 FloatArray = NDArray[np.float64]
 Hit = tuple[float, float]
 Message = tuple[int, float, float]
-
-NO_HIT = math.inf
-PARALLEL_TOLERANCE = 1e-15
-"""|cross(direction, edge)| at or below which a ray misses a wall (as `geometry`'s casts)."""
 
 RAY_ANGLES_RAD = tuple(PROXIMITY_RAY_OFFSET_RAD + PROXIMITY_RAY_SPACING_RAD * k
                        for k in range(NUM_PROXIMITY))
@@ -197,13 +205,8 @@ def swarm_of(position_m: FloatArray, yaw_rad: FloatArray) -> Swarm:
 
 def ray_wall_m(origin_x: float, origin_y: float, dx: float, dy: float, wall: Wall) -> float:
     """Return the distance along a ray (unit direction) to a wall face, NO_HIT if it misses."""
-    denominator = dx * wall.edge_y - dy * wall.edge_x
-    if abs(denominator) <= PARALLEL_TOLERANCE:
-        return NO_HIT
-    to_x, to_y = wall.start_x - origin_x, wall.start_y - origin_y
-    distance = (to_x * wall.edge_y - to_y * wall.edge_x) / denominator
-    along = (to_x * dy - to_y * dx) / denominator
-    return distance if distance >= 0.0 and 0.0 <= along <= 1.0 else NO_HIT
+    return ray_segment_distance_m(origin_x, origin_y, dx, dy, wall.start_x, wall.start_y,
+                                  wall.edge_x, wall.edge_y)
 
 
 def ray_body_m(origin_x: float, origin_y: float, dx: float, dy: float, centre_x: float,
@@ -212,26 +215,23 @@ def ray_body_m(origin_x: float, origin_y: float, dx: float, dy: float, centre_x:
 
     A ray starting inside the body does not see it (as Chipmunk's segment query).
     """
-    offset_x, offset_y = origin_x - centre_x, origin_y - centre_y
-    half_b = offset_x * dx + offset_y * dy
-    discriminant = half_b * half_b - ((offset_x * offset_x + offset_y * offset_y)
-                                      - RADIUS_SQUARED_M2)
-    if discriminant < 0.0:
-        return NO_HIT
-    entry = -half_b - math.sqrt(discriminant)
-    return entry if entry >= 0.0 else NO_HIT
+    return ray_circle_distance_m(origin_x, origin_y, dx, dy, centre_x, centre_y,
+                                 RADIUS_SQUARED_M2)
 
 
 # --- proximity ---------------------------------------------------------------------------------
 
-def proximity_hits(world: World, swarm: Swarm, robot: int) -> list[Hit]:
-    """Return, for each of the robot's 8 rays, the distance to the nearest wall and peer."""
+def proximity_hits(world: World, swarm: Swarm, robot: int, every: bool = False) -> list[Hit]:
+    """Return, for each of the robot's 8 rays, the distance to the nearest wall and peer.
+
+    Only the walls and peers within a ray's reach are cast, unless `every` is set.
+    """
     x, y = swarm.x[robot], swarm.y[robot]
     walls = [wall for wall in world.walls
-             if world.apothem_m - (x * wall.normal_x + y * wall.normal_y) <= RAY_REACH_M]
+             if every or world.apothem_m - (x * wall.normal_x + y * wall.normal_y) <= RAY_REACH_M]
     peers = [(swarm.x[peer], swarm.y[peer]) for peer in range(len(swarm.x))
-             if peer != robot and (swarm.x[peer] - x) ** 2 + (swarm.y[peer] - y) ** 2
-             <= PEER_REACH_SQUARED_M2]
+             if peer != robot and (every or (swarm.x[peer] - x) ** 2 + (swarm.y[peer] - y) ** 2
+                                   <= PEER_REACH_SQUARED_M2)]
     hits = []
     for ray_angle in RAY_ANGLES_RAD:
         angle = swarm.yaw[robot] + ray_angle
@@ -432,21 +432,20 @@ class LoopSensing:
     def __init__(self, missions: Sequence[Mission], seeds: NDArray[np.uint64], num_robots: int,
                  maths: Maths = NUMPY_SCALARS) -> None:
         self._worlds = tuple(World.of(mission) for mission in missions)
-        keys = NoiseKeys.for_episodes(seeds, num_robots)
-        counts = (NUM_PROXIMITY, NUM_LIGHT, NUM_GROUND)  # draw k of stream s keys sensor k
-        self._sensor_keys = keys.sensor[..., np.repeat(np.arange(len(counts)), counts)]
+        self._seeds = np.asarray(seeds, dtype=np.uint64)
+        streams = (Stream.PROXIMITY_NOISE, Stream.LIGHT_NOISE, Stream.GROUND_NOISE)
+        counts = (NUM_PROXIMITY, NUM_LIGHT, NUM_GROUND)  # sensor k of a stream draws k
+        self._sensor_streams = np.repeat(np.array([int(stream) for stream in streams]), counts)
         self._sensor_draws = np.concatenate([np.arange(count) for count in counts])
-        self._rab_keys = keys.rab
         self._senders = np.arange(num_robots)
         self._maths = maths
 
     def robot(self, episode: int, swarm: Swarm, robot: int, step: int) -> RobotReadings:
         """Return one robot's readings of step `step`."""
-        world, maths = self._worlds[episode], self._maths
-        noise = [SENSOR_NOISE_LEVEL * (2.0 * draw - 1.0) for draw in uniform_from_keys(
-            self._sensor_keys[episode, robot], step, self._sensor_draws).tolist()]
-        loss_draws = uniform_from_keys(self._rab_keys[episode, robot], step,
-                                       self._senders).tolist()
+        world, maths, seed = self._worlds[episode], self._maths, self._seeds[episode]
+        noise = [SENSOR_NOISE_LEVEL * (2.0 * draw - 1.0) for draw in uniform_streams(
+            seed, self._sensor_streams, robot, step, self._sensor_draws).tolist()]
+        loss_draws = uniform(seed, Stream.RAB_LOSS, robot, step, self._senders).tolist()
         return RobotReadings(
             proximity=noisy(proximity_of(world, swarm, robot), noise[:NUM_PROXIMITY]),
             light=noisy(light_of(world, swarm, robot, maths),

@@ -48,8 +48,8 @@ class SeedError(ValueError):
 
 
 # The hash's constants: SplitMix64's increment and multipliers, and one multiplier per key.
-# Public so that a twin of the hash in another form (the sensors' compiled noise in
-# maple_sim.sensors.kernels, the bench's object interpreter) uses the very same numbers.
+# Public so that the bench's object interpreter, a twin of the hash in Python ints, uses the
+# very same numbers.
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
 MIX_2 = np.uint64(0x94D049BB133111EB)
@@ -79,11 +79,14 @@ def _counter(name: str, value: ArrayLike) -> NDArray[np.uint64]:
     return array.astype(np.uint64)
 
 
-def _mix(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
+def mix(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
     """The SplitMix64 finaliser: a bijection of uint64 with full avalanche.
 
-    After the first operation it works in place on its own array (the input is never
-    changed): fewer arrays to allocate.
+    The hash's one implementation, for uint64 arrays and scalars alike: plain code that numba
+    compiles too, so the sensors' compiled draws (`maple_sim.sensors.kernels`) compile this very
+    function and its rounds below. The multiplications wrap around by design; numpy warns of
+    that on scalars, so callers here silence it. After the first operation it works in place
+    on its own array (the input is never changed): fewer arrays to allocate.
     """
     x = x ^ (x >> _SHIFT_1)
     x *= MIX_1
@@ -94,23 +97,28 @@ def _mix(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
 
 
 _SHIFT_1, _SHIFT_2, _SHIFT_3 = np.uint64(30), np.uint64(27), np.uint64(31)
+_SHIFT_MANTISSA = np.uint64(11)  # 64 - 53
 
 
-def _step_round(state: NDArray[np.uint64], steps: NDArray[np.uint64]) -> NDArray[np.uint64]:
-    """The third of the four rounds: mixes the control step into (seed, stream, robot)."""
-    with np.errstate(over='ignore'):
-        return _mix(state ^ (steps * KEY_STEP))
+def step_round(state: NDArray[np.uint64], steps: NDArray[np.uint64]) -> NDArray[np.uint64]:
+    """The third of the four rounds: mixes the control step into (seed, stream, robot).
+
+    Numba compiles it too (see `mix`); callers silence numpy's overflow warning.
+    """
+    return mix(state ^ (steps * KEY_STEP))
 
 
-def _draw_round(state: NDArray[np.uint64], draws: NDArray[np.uint64]) -> NDArray[np.uint64]:
-    """The last round: mixes the draw index into (seed, stream, robot, step)."""
-    with np.errstate(over='ignore'):
-        return _mix(state ^ (draws * KEY_DRAW + GOLDEN))
+def draw_round(state: NDArray[np.uint64], draws: NDArray[np.uint64]) -> NDArray[np.uint64]:
+    """The last round: mixes the draw index into (seed, stream, robot, step).
+
+    Numba compiles it too (see `mix`); callers silence numpy's overflow warning.
+    """
+    return mix(state ^ (draws * KEY_DRAW + GOLDEN))
 
 
-def _unit_interval(bits: NDArray[np.uint64]) -> NDArray[np.float64]:
-    """Map 64 random bits to float64 in [0, 1) from their top 53 bits."""
-    return (bits >> np.uint64(11)).astype(np.float64) * TWO_TO_MINUS_53
+def unit_interval(bits: NDArray[np.uint64]) -> NDArray[np.float64]:
+    """Map 64 random bits to float64 in [0, 1) from their top 53 bits (numba compiles it too)."""
+    return np.float64(bits >> _SHIFT_MANTISSA) * TWO_TO_MINUS_53
 
 
 def random_bits(
@@ -133,16 +141,16 @@ def random_bits(
         _counter('draw', draw))
     seeds, robots, steps, draws = keys
     with np.errstate(over='ignore'):
-        state = _mix(seeds + GOLDEN * np.uint64(int(Stream(stream))))
-        state = _mix(state ^ (robots * KEY_ROBOT))
-    return _draw_round(_step_round(state, steps), draws)
+        state = mix(seeds + GOLDEN * np.uint64(int(Stream(stream))))
+        state = mix(state ^ (robots * KEY_ROBOT))
+        return draw_round(step_round(state, steps), draws)
 
 
 def uniform(
     seed: ArrayLike, stream: Stream, robot: ArrayLike, step: ArrayLike, draw: ArrayLike = 0,
 ) -> NDArray[np.float64]:
     """Return float64 numbers uniform in [0, 1), keyed as `random_bits`."""
-    return _unit_interval(random_bits(seed, stream, robot, step, draw))
+    return unit_interval(random_bits(seed, stream, robot, step, draw))
 
 
 def standard_normal(
@@ -190,8 +198,8 @@ def stream_keys(seed: ArrayLike, streams: ArrayLike, robot: ArrayLike) -> NDArra
     seeds, stream_values, robots = np.broadcast_arrays(
         _counter('seed', seed), stream_array.astype(np.uint64), _counter('robot', robot))
     with np.errstate(over='ignore'):
-        state = _mix(seeds + GOLDEN * stream_values)
-        return _mix(state ^ (robots * KEY_ROBOT))
+        state = mix(seeds + GOLDEN * stream_values)
+        return mix(state ^ (robots * KEY_ROBOT))
 
 
 def bits_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 0
@@ -208,7 +216,8 @@ def bits_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 
         `random_bits(seed, stream, robot, step, draw)` for the keys' (seed, stream, robot).
     """
     steps, draws = _counter('step', step), _counter('draw', draw)
-    return _draw_round(_step_round(np.asarray(keys, dtype=np.uint64), steps), draws)
+    with np.errstate(over='ignore'):
+        return draw_round(step_round(np.asarray(keys, dtype=np.uint64), steps), draws)
 
 
 def uniform_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 0
@@ -223,7 +232,7 @@ def uniform_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike
     Returns:
         float64 array shaped like the broadcast of keys, step and draw.
     """
-    return _unit_interval(bits_from_keys(keys, step, draw))
+    return unit_interval(bits_from_keys(keys, step, draw))
 
 
 def uniform_streams(seed: ArrayLike, streams: ArrayLike, robot: ArrayLike, step: ArrayLike,
@@ -253,7 +262,8 @@ def step_keys(keys: NDArray[np.uint64], step: ArrayLike) -> NDArray[np.uint64]:
     Returns:
         uint64 array shaped like the broadcast of keys and step.
     """
-    return _step_round(np.asarray(keys, dtype=np.uint64), _counter('step', step))
+    with np.errstate(over='ignore'):
+        return step_round(np.asarray(keys, dtype=np.uint64), _counter('step', step))
 
 
 def uniform_from_step_keys(keys: NDArray[np.uint64], draw: ArrayLike = 0) -> NDArray[np.float64]:
@@ -267,7 +277,8 @@ def uniform_from_step_keys(keys: NDArray[np.uint64], draw: ArrayLike = 0) -> NDA
         float64 array in [0, 1) shaped like the broadcast of keys and draw, equal bit for bit
         to `uniform(seed, stream, robot, step, draw)` for the keys' (seed, stream, robot, step).
     """
-    return _unit_interval(_draw_round(keys, _counter('draw', draw)))
+    with np.errstate(over='ignore'):
+        return unit_interval(draw_round(keys, _counter('draw', draw)))
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,4 +1,4 @@
-"""The only arena-frame geometry: shapes, batched point-in-shape and batched ray casting.
+"""The only arena-frame geometry: shapes, batched point-in-shape and ray casting.
 
 Everything that asks "where is this point" or "what does this ray hit" in the arena (floor,
 placement, sensors, scoring, markers) goes through this module, so the answer is the same
@@ -362,58 +362,65 @@ class Arena:
             for (x, y), yaw in zip(centres, yaws, strict=True))
 
 
-def ray_segment_distances(
-    origins: ArrayLike, directions: ArrayLike, segments: ArrayLike,
-) -> FloatArray:
-    """Return the distance along each ray to each segment, `NO_HIT` where it misses.
+def ray_segment_distance_m(origin_x: float, origin_y: float, dx: float, dy: float,
+                           start_x: float, start_y: float, edge_x: float, edge_y: float
+                           ) -> float:
+    """Return the distance along a ray to a segment, `NO_HIT` where it misses.
 
-    Shapes broadcast: rays (B, N, K, 1, 2) against segments (M, 2, 2) give (B, N, K, M).
-    A ray parallel to a segment misses it; a ray starting on a segment hits it at 0.
-
-    Args:
-        origins: (..., 2) float64, ray starts, metres.
-        directions: (..., 2) float64, unit vectors.
-        segments: (..., 2, 2) float64, [start, end] points, metres.
-
-    Returns:
-        (...) float64 distances in metres (>= 0) or `NO_HIT`.
-    """
-    origin = _points(origins)
-    direction = _points(directions)
-    segment = np.asarray(segments, dtype=np.float64)
-    start, edge = segment[..., 0, :], segment[..., 1, :] - segment[..., 0, :]
-    denominator = _cross(direction, edge)
-    to_start = start - origin
-    parallel = np.abs(denominator) <= _PARALLEL_TOLERANCE
-    safe = np.where(parallel, 1.0, denominator)
-    distance = _cross(to_start, edge) / safe
-    along_edge = _cross(to_start, direction) / safe
-    hit = ~parallel & (distance >= 0.0) & (along_edge >= 0.0) & (along_edge <= 1.0)
-    return np.where(hit, distance, NO_HIT)
-
-
-def ray_circle_distances(
-    origins: ArrayLike, directions: ArrayLike, centers: ArrayLike, radii: ArrayLike,
-) -> FloatArray:
-    """Return the distance along each ray to where it enters each circle, `NO_HIT` otherwise.
-
-    As Chipmunk's segment query (which the reference simulator's ray casts use), a ray that
-    starts inside a circle does not see it, so a robot's own body never occludes its rays.
-    Shapes broadcast: rays (B, N, K, 1, 2) against centres (B, 1, 1, N, 2) give (B, N, K, N).
+    The arena's one ray-segment cast: plain code that numba compiles too, so the sensors'
+    kernels (`maple_sim.sensors.kernels`) cast with this very function. A ray parallel to the
+    segment misses it; a ray starting on the segment hits it at 0.
 
     Args:
-        origins: (..., 2) float64, ray starts, metres.
-        directions: (..., 2) float64, unit vectors.
-        centers: (..., 2) float64, circle centres, metres.
-        radii: (...) float64, circle radii, metres.
+        origin_x: x of the ray's start, metres.
+        origin_y: y of the ray's start, metres.
+        dx: x of the ray's unit direction.
+        dy: y of the ray's unit direction.
+        start_x: x of the segment's start, metres.
+        start_y: y of the segment's start, metres.
+        edge_x: x of the segment's end minus its start, metres.
+        edge_y: y of the segment's end minus its start, metres.
 
     Returns:
-        (...) float64 distances in metres (>= 0) or `NO_HIT`.
+        Metres (>= 0) or `NO_HIT`.
     """
-    offset = _points(origins) - _points(centers)
-    direction = _points(directions)
-    half_b = np.einsum('...i,...i->...', offset, direction)
-    c = np.einsum('...i,...i->...', offset, offset) - np.asarray(radii, dtype=np.float64) ** 2
-    discriminant = half_b ** 2 - c
-    entry = -half_b - np.sqrt(np.maximum(discriminant, 0.0))
-    return np.where((discriminant >= 0.0) & (entry >= 0.0), entry, NO_HIT)
+    denominator = dx * edge_y - dy * edge_x
+    if abs(denominator) <= _PARALLEL_TOLERANCE:
+        return NO_HIT
+    to_x, to_y = start_x - origin_x, start_y - origin_y
+    distance = (to_x * edge_y - to_y * edge_x) / denominator
+    along = (to_x * dy - to_y * dx) / denominator
+    if distance >= 0.0 and along >= 0.0 and along <= 1.0:
+        return distance
+    return NO_HIT
+
+
+def ray_circle_distance_m(origin_x: float, origin_y: float, dx: float, dy: float,
+                          centre_x: float, centre_y: float, radius_squared_m2: float) -> float:
+    """Return the distance along a ray to where it enters a circle, `NO_HIT` otherwise.
+
+    The arena's one ray-circle cast, compiled by the sensors' kernels as
+    `ray_segment_distance_m`. As Chipmunk's segment query (which the reference simulator's ray
+    casts use), a ray that starts inside a circle does not see it, so a robot's own body never
+    occludes its rays.
+
+    Args:
+        origin_x: x of the ray's start, metres.
+        origin_y: y of the ray's start, metres.
+        dx: x of the ray's unit direction.
+        dy: y of the ray's unit direction.
+        centre_x: x of the circle's centre, metres.
+        centre_y: y of the circle's centre, metres.
+        radius_squared_m2: the circle's squared radius, square metres.
+
+    Returns:
+        Metres (>= 0) or `NO_HIT`.
+    """
+    offset_x, offset_y = origin_x - centre_x, origin_y - centre_y
+    half_b = offset_x * dx + offset_y * dy
+    discriminant = half_b * half_b - ((offset_x * offset_x + offset_y * offset_y)
+                                      - radius_squared_m2)
+    if discriminant < 0.0:
+        return NO_HIT
+    entry = -half_b - math.sqrt(discriminant)
+    return entry if entry >= 0.0 else NO_HIT

@@ -11,27 +11,24 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.reference_model import GROUND_SENSOR_OFFSETS_M
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.floor import floor_grayscale_at
 from maple_sim.arena.mission import Mission
 
 FloatArray = NDArray[np.float64]
 
 
-def ground_points_m(poses: RobotPoses) -> FloatArray:
+def ground_points_m(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray
+                    ) -> FloatArray:
     """Return the arena-frame position of every ground sensor.
 
     Args:
-        poses: position_m (B, N, 2) and yaw_rad (B, N).
+        position_m: (B, N, 2) float64 centres, metres.
+        cos_yaw: (B, N) float64 cosine of the headings.
+        sin_yaw: (B, N) float64 sine of the headings.
 
     Returns:
         (B, N, 3, 2) float64, metres.
     """
-    return _ground_points(poses.position_m, np.cos(poses.yaw_rad), np.sin(poses.yaw_rad))
-
-
-def _ground_points(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray
-                   ) -> FloatArray:
     offsets = np.asarray(GROUND_SENSOR_OFFSETS_M)
     forward, left = offsets[:, 0], offsets[:, 1]
     cos, sin = cos_yaw[..., None], sin_yaw[..., None]
@@ -40,24 +37,17 @@ def _ground_points(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatAr
     return np.stack([x, y], axis=-1)
 
 
-def ground_values(poses: RobotPoses, mission: Mission) -> FloatArray:
-    """Return the noise-free ground readings of every robot.
+def ground_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
+                    mission: Mission) -> FloatArray:
+    """Return the noise-free ground readings of robots at (B, N, 2) metres.
 
     Args:
-        poses: position_m (B, N, 2) and yaw_rad (B, N).
+        position_m: (B, N, 2) float64 centres, metres.
+        cos_yaw: (B, N) float64 cosine of the headings.
+        sin_yaw: (B, N) float64 sine of the headings.
         mission: gives the floor.
 
     Returns:
         (B, N, 3) float64 in [0, 1].
     """
-    return floor_grayscale_at(ground_points_m(poses), mission)
-
-
-def ground_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
-                    mission: Mission) -> FloatArray:
-    """Return `ground_values` of robots at (B, N, 2) metres with (B, N) cos and sin of yaw.
-
-    Returns:
-        (B, N, 3) float64 in [0, 1].
-    """
-    return floor_grayscale_at(_ground_points(position_m, cos_yaw, sin_yaw), mission)
+    return floor_grayscale_at(ground_points_m(position_m, cos_yaw, sin_yaw), mission)

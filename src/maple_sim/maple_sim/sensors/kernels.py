@@ -13,11 +13,12 @@ numpy's SIMD ones in the last place for some arguments: exp, arctan2 and log. Th
 file of `tests/maple_sim/test_simulation_golden.py` holds every reading and pose bit of 300
 steps.
 
-The noise and loss draws finish the keyed hash of `maple_controller.randomness` here, in its
-last two rounds, with its constants: integer arithmetic, so the same bits
+The noise and loss draws finish the keyed hash of `maple_controller.randomness`, in its last
+two rounds, by compiling randomness's own functions (`randomness.mix` and its rounds, plain
+code numba compiles): one implementation of the hash, integer arithmetic, so the same bits
 (`tests/maple_sim/test_kernels.py` checks them against `randomness` on arbitrary keys). The
-hash stays in numpy there because the controller, which must run on a robot's own small
-computer, does not depend on numba.
+controller, which must run on a robot's own small computer, does not depend on numba; only
+this package compiles them. The ray casts are likewise `geometry`'s, compiled.
 
 The kernels take plain arrays and write the readings into arrays their caller allocated;
 only the lists of pairs and messages are allocated here.
@@ -27,21 +28,37 @@ from __future__ import annotations
 
 from collections.abc import Callable
 import math
+import types
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.randomness import GOLDEN, KEY_DRAW, KEY_STEP, MIX_1, MIX_2, TWO_TO_MINUS_53
+from maple_controller import randomness
+from maple_sim.arena import geometry
+from maple_sim.arena.geometry import NO_HIT
 
 FloatArray = NDArray[np.float64]
 
-NO_HIT = math.inf
-PARALLEL_TOLERANCE = 1e-15
-"""|cross(direction, edge)| at or below which a ray misses a wall (as `geometry`'s casts)."""
-
 _compiled = numba.njit(cache=True, nogil=True, error_model='numpy')
 """A helper the kernels call, compiled for the argument types it is called with."""
+
+
+def _compiled_from_controller(function: Callable[..., object],
+                              **callees: Callable[..., object]) -> Callable[..., object]:
+    """Compile a plain function of maple_controller, with the functions it calls compiled too.
+
+    numba compiles a call only to a compiled function; maple_controller does not depend on
+    numba, so `function` is compiled here as a copy in which the names of `callees`
+    (name=compiled function) stand for the compiled forms. Not cached on disk, so that no
+    numba file lands in maple_controller's folder: the kernels that call it are (with it
+    inside), so it compiles only when they do.
+    """
+    namespace = {**function.__globals__, **callees}
+    copy = types.FunctionType(function.__code__, namespace, function.__name__,
+                              function.__defaults__, function.__closure__)
+    copy.__qualname__ = function.__qualname__
+    return numba.njit(nogil=True, error_model='numpy')(copy)
 
 
 def _kernel(signature: numba.core.typing.Signature
@@ -70,28 +87,22 @@ _I1 = _read(_IP, 1)
 _INDICES = _written(_IP, 1)
 
 
-@_compiled
-def _splitmix(x: np.uint64) -> np.uint64:
-    """SplitMix64's finaliser, as `randomness._mix`."""
-    x = x ^ (x >> np.uint64(30))
-    x = x * MIX_1
-    x = x ^ (x >> np.uint64(27))
-    x = x * MIX_2
-    return x ^ (x >> np.uint64(31))
+_mix = _compiled_from_controller(randomness.mix)
+_step_round = _compiled_from_controller(randomness.step_round, mix=_mix)
+_draw_round = _compiled_from_controller(randomness.draw_round, mix=_mix)
+_unit_interval = _compiled_from_controller(randomness.unit_interval)
 
 
 @_compiled
 def uniform_draw(key: np.uint64, step: np.uint64, draw: np.uint64) -> float:
     """Return `randomness.uniform_from_keys(key, step, draw)` for one key of `stream_keys`."""
-    state = _splitmix(key ^ (step * KEY_STEP))
-    bits = _splitmix(state ^ (draw * KEY_DRAW + GOLDEN))
-    return np.float64(bits >> np.uint64(11)) * TWO_TO_MINUS_53
+    return _unit_interval(_draw_round(_step_round(key, step), draw))
 
 
 @_kernel(numba.void(_read(_U8, 3), _U8, _I1, _F8, _written(_F8, 3)))
 def sensor_noise(keys: NDArray[np.uint64], step: int, counts: NDArray[np.intp],
                  level: float, noise: FloatArray) -> None:
-    """Write U(-level, level) noise for every sensor: `noise.sensor_noise`'s numbers.
+    """Write U(-level, level) noise for every sensor: level * (2 uniform(...) - 1).
 
     Args:
         keys: (B, N, S) `stream_keys` of each robot's S sensor streams.
@@ -119,39 +130,11 @@ def uniform_draws(keys: NDArray[np.uint64], step: int, draws: FloatArray) -> Non
                 draws[b, i, k] = uniform_draw(keys[b, i], step, np.uint64(k))
 
 
-@_compiled
-def ray_circle_m(origin_x: float, origin_y: float, dx: float, dy: float, centre_x: float,
-                 centre_y: float, radius_squared: float) -> float:
-    """Return the distance along a ray to where it enters a circle, NO_HIT otherwise.
+ray_circle_m = _compiled(geometry.ray_circle_distance_m)
+"""`geometry.ray_circle_distance_m`, compiled: a ray starting inside the circle does not see it."""
 
-    As `geometry.ray_circle_distances`: a ray starting inside the circle does not see it.
-    """
-    offset_x, offset_y = origin_x - centre_x, origin_y - centre_y
-    half_b = offset_x * dx + offset_y * dy
-    discriminant = half_b * half_b - ((offset_x * offset_x + offset_y * offset_y)
-                                      - radius_squared)
-    if discriminant < 0.0:
-        return NO_HIT
-    entry = -half_b - math.sqrt(discriminant)
-    return entry if entry >= 0.0 else NO_HIT
-
-
-@_compiled
-def ray_segment_m(origin_x: float, origin_y: float, dx: float, dy: float, start_x: float,
-                  start_y: float, edge_x: float, edge_y: float) -> float:
-    """Return the distance along a ray to a segment (start, start + edge), NO_HIT if it misses.
-
-    As `geometry.ray_segment_distances`: a ray parallel to the segment misses it.
-    """
-    denominator = dx * edge_y - dy * edge_x
-    if abs(denominator) <= PARALLEL_TOLERANCE:
-        return NO_HIT
-    to_x, to_y = start_x - origin_x, start_y - origin_y
-    distance = (to_x * edge_y - to_y * edge_x) / denominator
-    along = (to_x * dy - to_y * dx) / denominator
-    if distance >= 0.0 and along >= 0.0 and along <= 1.0:
-        return distance
-    return NO_HIT
+ray_segment_m = _compiled(geometry.ray_segment_distance_m)
+"""`geometry.ray_segment_distance_m`, compiled: a ray parallel to the segment misses it."""
 
 
 @_compiled
@@ -235,7 +218,7 @@ def proximity_hits(position: FloatArray, yaw: FloatArray, ray_angles: FloatArray
 @_compiled
 def _hidden(entry: float, horizontal: float, climb: float, sensor_height: float,
             obstacle_height: float) -> bool:
-    """Return whether an obstacle entered at `entry` metres hides the light (`light._blocks`)."""
+    """Return whether an obstacle entered at `entry` metres hides the light (see `light`)."""
     return entry <= horizontal and sensor_height + climb * entry <= obstacle_height
 
 
@@ -373,16 +356,6 @@ def _clear_line(position: FloatArray, b: int, first: int, second: int,
                 radius_squared) <= distance:
             return False
     return True
-
-
-@_kernel(_written(_B1, 1)(_F3, _I1, _I1, _I1, _F8))
-def clear_lines(position: FloatArray, episode: NDArray[np.intp], first: NDArray[np.intp],
-                second: NDArray[np.intp], radius_squared: float) -> NDArray[np.bool_]:
-    """Return (P,) whether no third robot's body lies between robots first[p] and second[p]."""
-    clear = np.empty(episode.size, dtype=np.bool_)
-    for p in range(episode.size):
-        clear[p] = _clear_line(position, episode[p], first[p], second[p], radius_squared)
-    return clear
 
 
 @_kernel(numba.types.Tuple((_INDICES, _written(_F8, 1), _written(_F8, 1)))(

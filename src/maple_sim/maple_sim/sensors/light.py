@@ -23,7 +23,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.reference_model import LABEL_ANGLES_RAD
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.geometry import Arena
 from maple_sim.arena.mission import Light, Mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
@@ -49,20 +48,6 @@ LIGHT_MAX_SCALED_DISTANCE = 2.5
 """A light farther than this (distance / intensity) contributes nothing."""
 
 _LABEL_ANGLES_RAD = np.asarray(LABEL_ANGLES_RAD, dtype=np.float64)
-
-
-def light_values(poses: RobotPoses, mission: Mission) -> FloatArray:
-    """Return the noise-free light readings of every robot, summed over the mission's lights.
-
-    Args:
-        poses: position_m (B, N, 2) and yaw_rad (B, N).
-        mission: gives the lights and the walls.
-
-    Returns:
-        (B, N, 8) float64 >= 0 (not clamped; the noise step clamps), at `LABEL_ANGLES_RAD`.
-    """
-    return light_readings(poses.position_m, np.cos(poses.yaw_rad), np.sin(poses.yaw_rad),
-                          lights_of(mission), WallGeometry.of(mission.arena))
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,7 +78,7 @@ def lights_of(mission: Mission) -> tuple[LightGeometry, ...]:
 
 def light_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
                    lights: tuple[LightGeometry, ...], walls: WallGeometry) -> FloatArray:
-    """Return `light_values` of robots at (B, N, 2) metres with (B, N) cos and sin of yaw.
+    """Return the noise-free light readings of every robot, summed over the mission's lights.
 
     Args:
         position_m: (B, N, 2) float64 centres, metres.
@@ -103,7 +88,7 @@ def light_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatAr
         walls: the arena's walls.
 
     Returns:
-        (B, N, 8) float64 >= 0.
+        (B, N, 8) float64 >= 0 (not clamped; the noise step clamps), at `LABEL_ANGLES_RAD`.
     """
     total = np.zeros((*cos_yaw.shape, len(LABEL_ANGLES_RAD)))
     for light in lights:
@@ -131,22 +116,6 @@ def angular_weights(bearing_rad: FloatArray) -> FloatArray:
     kernels.angular_weights(bearing.reshape(-1), _LABEL_ANGLES_RAD,
                             weights.reshape(-1, _LABEL_ANGLES_RAD.size))
     return weights
-
-
-def light_visible(poses: RobotPoses, light: Light, arena: Arena) -> BoolArray:
-    """Return whether each robot has a clear line of sight to the light.
-
-    Args:
-        poses: position_m (B, N, 2).
-        light: the light.
-        arena: the walls, which only matter for a light outside them.
-
-    Returns:
-        (B, N) bool.
-    """
-    shape = poses.position_m.shape[:-1]  # any heading: cos 1, sin 0
-    return ~_sight(poses.position_m, np.ones(shape), np.zeros(shape),
-                   LightGeometry.of(light, arena), WallGeometry.of(arena)).blocked
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,13 +17,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.randomness import (
-    check_seed,
-    standard_normal,
-    Stream,
-    stream_keys,
-    uniform,
-)
+from maple_controller.randomness import check_seed, Stream, stream_keys
 from maple_controller.reference_model import NUM_GROUND, NUM_LIGHT, NUM_PROXIMITY
 from maple_sim.sensors import kernels
 
@@ -62,77 +56,15 @@ def seed_array(seeds: Sequence[int] | NDArray[np.integer]) -> SeedArray:
                     dtype=np.uint64)
 
 
-def _keys(seeds: SeedArray, num_robots: int, num_draws: int
-          ) -> tuple[SeedArray, NDArray[np.int64], NDArray[np.int64]]:
-    """Return seed (B, 1, 1), robot (1, N, 1) and draw (1, 1, K) keys that broadcast."""
-    robots = np.arange(num_robots, dtype=np.int64)[None, :, None]
-    draws = np.arange(num_draws, dtype=np.int64)[None, None, :]
-    return seeds[:, None, None], robots, draws
-
-
-def sensor_noise(seeds: SeedArray, stream: Stream, step: int, num_robots: int,
-                 num_sensors: int) -> FloatArray:
-    """Return U(-0.05, 0.05) sensor noise, keyed by (seed, stream, robot, step, draw=sensor).
-
-    Args:
-        seeds: (B,) uint64 episode seeds.
-        stream: the sensor's stream (PROXIMITY_NOISE, LIGHT_NOISE or GROUND_NOISE).
-        step: the control step the readings belong to.
-        num_robots: N.
-        num_sensors: K, the sensors per robot.
-
-    Returns:
-        (B, N, K) float64 in [-0.05, 0.05).
-    """
-    seed, robot, draw = _keys(seeds, num_robots, num_sensors)
-    return SENSOR_NOISE_LEVEL * (2.0 * uniform(seed, stream, robot, step, draw) - 1.0)
-
-
-def noisy_readings(values: FloatArray, seeds: SeedArray, stream: Stream, step: int
-                   ) -> FloatArray:
-    """Return readings with the RM1.1 uniform noise added, clamped to [0, 1].
-
-    Args:
-        values: (B, N, K) float64 noise-free readings in [0, 1].
-        seeds: (B,) uint64 episode seeds.
-        stream: the sensor's noise stream.
-        step: the control step the readings belong to.
-
-    Returns:
-        (B, N, K) float64 in [0, 1].
-    """
-    _, num_robots, num_sensors = values.shape
-    noise = sensor_noise(seeds, stream, step, num_robots, num_sensors)
-    return np.clip(values + noise, *READING_BOUNDS)
-
-
-def noisy_wheel_speeds(wheel_speeds_m_s: FloatArray, seeds: SeedArray, step: int) -> FloatArray:
-    """Return the wheel speeds the motors actually run at: v * (1 + N(0, 0.05)), unclamped.
-
-    Keyed by (seed, WHEEL_NOISE, robot, step, draw=wheel) with wheel 0 left and 1 right.
-
-    Args:
-        wheel_speeds_m_s: (B, N, 2) float64 commanded [left, right] speeds, m/s.
-        seeds: (B,) uint64 episode seeds.
-        step: the control step the command answers.
-
-    Returns:
-        (B, N, 2) float64 speeds, m/s.
-    """
-    seed, robot, wheel = _keys(seeds, wheel_speeds_m_s.shape[1], 2)
-    factor = 1.0 + WHEEL_NOISE_STD_DEV * standard_normal(
-        seed, Stream.WHEEL_NOISE, robot, step, wheel)
-    return wheel_speeds_m_s * factor
-
-
 @dataclass(frozen=True, eq=False)
 class StepNoise:
     """Every random number one control step of a batch needs, drawn in a few array calls.
 
     Attributes:
-        proximity: (B, N, 8) float64 U(-0.05, 0.05) noise, equal to `sensor_noise`'s.
-        light: (B, N, 8) float64, likewise.
-        ground: (B, N, 3) float64, likewise.
+        proximity: (B, N, 8) float64 U(-0.05, 0.05) noise: sensor k of a robot reads
+            0.05 * (2 uniform(seed, PROXIMITY_NOISE, robot, step, draw=k) - 1).
+        light: (B, N, 8) float64, likewise on LIGHT_NOISE.
+        ground: (B, N, 3) float64, likewise on GROUND_NOISE.
         rab_keys: (B, N) uint64 `stream_keys` of RAB_LOSS per receiver; finish a loss draw
             with `uniform_from_keys(rab_keys[b, i], step, sender)`.
     """
@@ -148,8 +80,8 @@ class NoiseKeys:
     """The per-episode part of every noise key of a batch, computed once per episode.
 
     `uniform(seed, stream, robot, step, draw)` mixes (seed, stream, robot) first; these keys
-    hold that part, so a step only mixes in the step and the draw. Every number equals the
-    one `sensor_noise`, `noisy_wheel_speeds` and `rab_messages` draw, bit for bit.
+    hold that part, so a step only mixes in the step and the draw: every number equals
+    `uniform` (or `standard_normal`) of its full key, bit for bit.
 
     Attributes:
         sensor: (B, N, 3) uint64 keys of `SENSOR_STREAMS` per robot.
@@ -182,7 +114,14 @@ class NoiseKeys:
         return StepNoise(proximity=proximity, light=light, ground=ground, rab_keys=self.rab)
 
     def wheel_factors(self, step: int) -> FloatArray:
-        """Return (B, N, 2) float64 1 + N(0, 0.05) factors, as `noisy_wheel_speeds` applies."""
+        """Return the factors the motors run at: v * (1 + N(0, 0.05)), unclamped.
+
+        Wheel w (0 left, 1 right) of a robot draws
+        standard_normal(seed, WHEEL_NOISE, robot, step, draw=w).
+
+        Returns:
+            (B, N, 2) float64.
+        """
         draws = np.empty((*self.wheel.shape[:2], 4))
         kernels.uniform_draws(self.wheel[..., 0], step, draws)
         radius_u, angle_u = 1.0 - draws[..., 0::2], draws[..., 1::2]

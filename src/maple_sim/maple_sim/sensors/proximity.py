@@ -15,8 +15,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.reference_model import NUM_PROXIMITY, SENSOR_RING_RADIUS_M
-from maple_controller.world_view import RobotPoses
-from maple_sim.arena.geometry import Arena
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
 from maple_sim.sensors import kernels
 from maple_sim.sensors.walls import WallGeometry
@@ -61,58 +59,25 @@ def proximity_response(distance_m: FloatArray) -> FloatArray:
     return np.where(hit, np.clip(value, 0.0, 1.0), 0.0)
 
 
-def ring_rays(poses: RobotPoses) -> tuple[FloatArray, FloatArray]:
-    """Return where the 8 proximity rays of every robot start and where they point.
-
-    Args:
-        poses: position_m (B, N, 2) and yaw_rad (B, N).
-
-    Returns:
-        (B, N, 8, 2) float64 origins on the ring, metres, and (B, N, 8, 2) unit directions.
-    """
-    angles = poses.yaw_rad[..., None] + _RAY_ANGLES_RAD
-    directions = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-    return poses.position_m[..., None, :] + SENSOR_RING_RADIUS_M * directions, directions
-
-
-def ray_hit_distances(poses: RobotPoses, arena: Arena) -> FloatArray:
+def hit_distances(position_m: FloatArray, yaw_rad: FloatArray, walls: WallGeometry
+                  ) -> FloatArray:
     """Return the distance along each proximity ray to the first wall face or peer it meets.
 
-    A robot's own body never blocks its rays (they start outside it).
+    A robot's own body never blocks its rays (they start outside it). Only the walls and
+    peers within a ray's reach (0.086 m from the robot's centre) are cast; the others cannot
+    be met within the ray's length.
 
     Args:
-        poses: position_m (B, N, 2) and yaw_rad (B, N).
-        arena: the walls; rays meet their inner faces.
+        position_m: (B, N, 2) float64 centres, metres.
+        yaw_rad: (B, N) float64 headings of the sensor rings, radians.
+        walls: the arena's walls; rays meet their inner faces.
 
     Returns:
         (B, N, 8) float64 metres from the ring, `geometry.NO_HIT` (inf) where nothing is met
         within the ray's 0.05 m.
-    """
-    return hit_distances(poses.position_m, poses.yaw_rad, WallGeometry.of(arena))
-
-
-def hit_distances(position_m: FloatArray, yaw_rad: FloatArray, walls: WallGeometry
-                  ) -> FloatArray:
-    """Return `ray_hit_distances` of robots at (B, N, 2) metres whose rings face (B, N) rad.
-
-    Only the walls and peers within a ray's reach (0.086 m from the robot's centre) are
-    cast; the others cannot be met within the ray's length.
     """
     hits = np.empty((*yaw_rad.shape, NUM_PROXIMITY))
     kernels.proximity_hits(position_m, yaw_rad, _RAY_ANGLES_RAD, walls.faces, walls.apothem_m,
                            SENSOR_RING_RADIUS_M, _REACH_M, _PEER_REACH_SQUARED_M2,
                            EPUCK_RADIUS_M * EPUCK_RADIUS_M, PROXIMITY_RANGE_M, hits)
     return hits
-
-
-def proximity_values(poses: RobotPoses, arena: Arena) -> FloatArray:
-    """Return the noise-free proximity readings of every robot.
-
-    Args:
-        poses: position_m (B, N, 2) and yaw_rad (B, N).
-        arena: the walls.
-
-    Returns:
-        (B, N, 8) float64 in [0, 1]; reading k belongs to `LABEL_ANGLES_RAD[k]`.
-    """
-    return proximity_response(ray_hit_distances(poses, arena))

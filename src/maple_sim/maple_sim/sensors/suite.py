@@ -164,7 +164,7 @@ def _scaled(noise: StepNoise, scales: FloatArray | None) -> StepNoise:
 
 
 def _noisy(values: FloatArray, noise: FloatArray) -> FloatArray:
-    """Return readings with their noise added, clamped to [0, 1] (as `noisy_readings`)."""
+    """Return readings with their noise added, clamped to [0, 1]."""
     return np.clip(values + noise, *READING_BOUNDS)
 
 

@@ -1,0 +1,1 @@
+"""Test-only references that the product is checked against, imported by tests and benches."""
