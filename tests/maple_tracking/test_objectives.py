@@ -8,13 +8,9 @@ import numpy as np
 import pytest
 
 from maple_sim.arena.mission import load_mission, shipped_missions
-from maple_tracking.objectives import (
-    Aggregation,
-    Foraging,
-    objective_for,
-    ObjectiveError,
-    REGISTRY,
-)
+from maple_tracking.objectives import objective_for, ObjectiveError, REGISTRY
+from maple_tracking.objectives.aggregation import Aggregation
+from maple_tracking.objectives.foraging import Foraging
 
 
 def positions(*robots: tuple[float, float]) -> np.ndarray:

@@ -12,12 +12,12 @@ from typing import Callable
 
 from maple_sim.arena.geometry import Disc, HalfPlane, Polygon, Region
 from maple_sim.arena.mission import Mission
-from maple_tracking.objectives.aggregation import Aggregation, aggregation_score
+from maple_tracking.objectives.aggregation import Aggregation
 from maple_tracking.objectives.base import Objective, ObjectiveError, ObjectiveState
-from maple_tracking.objectives.foraging import Foraging, foraging_step
+from maple_tracking.objectives.foraging import Foraging
 
-__all__ = ['Aggregation', 'aggregation_score', 'Foraging', 'foraging_step', 'Objective',
-           'objective_for', 'ObjectiveError', 'ObjectiveState', 'REGISTRY']
+# The objectives' classes stay in their modules: users build an objective from its mission.
+__all__ = ['Objective', 'objective_for', 'ObjectiveError', 'ObjectiveState', 'REGISTRY']
 
 _REGION_TYPES = (Disc, HalfPlane, Polygon)
 
