@@ -102,13 +102,6 @@ def test_tasks_generated_up_front():
     assert budget.task_count(501, 4) == 126
 
 
-@pytest.mark.parametrize('count, weights', [
-    (1, (1.0,)), (2, (2 / 3, 1 / 3)), (3, (0.5, 1 / 3, 1 / 6)), (4, (0.4, 0.3, 0.2, 0.1)),
-    (5, (1 / 3, 4 / 15, 0.2, 2 / 15, 1 / 15))])
-def test_parent_weights_are_linear_in_rank(count, weights):
-    assert budget.parent_weights(count) == pytest.approx(weights)
-
-
 def test_model_factors():
     # d=5, N_new about 16: factor 16^(-1/5) = 0.574
     assert budget.sd_shrink_factor(16, 5) == pytest.approx(0.5743, abs=1e-4)

@@ -11,8 +11,6 @@ from maple_design.race.parameter_file import (
     format_parameters,
     ParameterFileError,
     parse_parameters,
-    read_parameters,
-    write_parameters,
 )
 from maple_design.race.parameter_space import Categorical, Integer, Ordinal, ParameterSpace, Real
 
@@ -111,13 +109,11 @@ def test_a_malformed_file_is_reported_with_file_line_and_column(text, line, colu
     assert str(error).startswith(f'grammar.txt:{line}:{column}: ')
 
 
-def test_forbidden_and_global_sections_are_read_and_written(tmp_path):
+def test_forbidden_and_global_sections_are_read_and_written():
     text = 'a "-a " i (1, 5)\nb "-b " c (x, y)\n\n[forbidden]\na > 3 & b == "x"\n'
     space = parse_parameters(text + '[global]\ndigits = 3\n')
     assert space.digits == 3 and [r.text for r in space.forbidden] == ['a > 3 & b == "x"']
-    path = tmp_path / 'parameters.txt'
-    write_parameters(space, path, with_digits=True)
-    assert read_parameters(path) == space
+    assert parse_parameters(format_parameters(space, with_digits=True)) == space
 
 
 def test_comments_are_ignored_outside_quotes():

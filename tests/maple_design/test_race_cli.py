@@ -20,7 +20,7 @@ from maple_design.design.design_run import POST_EVALUATION_CANDIDATE
 from maple_design.design.run_folder import DESIGN_SUBSTEPS
 from maple_design.episodes.batch_runner import run_batch
 from maple_design.episodes.spec import EpisodeSpec
-from maple_design.race.parameter_file import read_parameters
+from maple_design.race.parameter_file import parse_parameters
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from support import design_runs
 from support.design_runs import journal_rows, journaled_count, ROS2, shortened_mission
@@ -56,7 +56,7 @@ def test_a_run_folder_holds_everything_a_paper_needs(uninterrupted):
     assert from_btcpp_xml((uninterrupted / 'best' / 'tree.xml').read_text()) == tree
     assert (uninterrupted / 'best' / 'software.dot').read_text().startswith('digraph')
     assert (uninterrupted / 'best' / 'software.yaml').stat().st_size > 0
-    assert read_parameters(uninterrupted / 'parameters.txt').num_variables == 41
+    assert parse_parameters((uninterrupted / 'parameters.txt').read_text()).num_variables == 41
     assert (uninterrupted / 'progress.png').read_bytes()[:4] == b'\x89PNG'
     assert 'iteration 1:' in (uninterrupted / 'race.log').read_text()
     post = json.loads((uninterrupted / 'post-evaluation' / 'scores.json').read_text())

@@ -108,6 +108,18 @@ def test_parents_are_drawn_with_rank_weights():
     assert picks == [10, 10, 11, 11, 12, 12, 13]
 
 
+@pytest.mark.parametrize('count, weights', [
+    (1, (1.0,)), (2, (2 / 3, 1 / 3)), (3, (0.5, 1 / 3, 1 / 6)), (4, (0.4, 0.3, 0.2, 0.1)),
+    (5, (1 / 3, 4 / 15, 0.2, 2 / 15, 1 / 15))])
+def test_parent_weights_are_linear_in_rank(count, weights):
+    # w_r = (Ne - r + 1) / (Ne (Ne + 1) / 2): the share of u in [0, 1) that picks rank r.
+    elites = tuple(Candidate(i, Configuration((), ()), None, 1) for i in range(count))
+    grid = (np.arange(30_000) + 0.5) / 30_000
+    picks = np.array([select_parent(elites, u).id for u in grid])
+    shares = np.bincount(picks, minlength=count) / grid.size
+    np.testing.assert_allclose(shares, weights, atol=1e-4)
+
+
 def test_initial_model_entries():
     s = space()
     assert initial_sd(s.parameter('n')) == 4.5           # (10 - 1) / 2

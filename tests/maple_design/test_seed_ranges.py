@@ -6,11 +6,18 @@ from hypothesis import given
 from hypothesis import strategies as st
 import pytest
 
-from maple_design.cli.seed_ranges import (
-    format_seed_ranges,
-    parse_seed_ranges,
-    SeedRangeError,
-)
+from maple_design.cli.seed_ranges import parse_seed_ranges, SeedRangeError
+
+
+def format_seed_ranges(seeds):
+    """The shortest text of `seeds` in parts 'a' and 'a-b', in order."""
+    parts, start = [], 0
+    for end in range(1, len(seeds) + 1):
+        if end == len(seeds) or seeds[end] != seeds[end - 1] + 1:
+            first, last = seeds[start], seeds[end - 1]
+            parts.append(str(first) if first == last else f'{first}-{last}')
+            start = end
+    return ','.join(parts)
 
 
 def test_ranges_and_single_seeds_combine_in_order():

@@ -43,19 +43,3 @@ def _part(part: str, text: str) -> list[int]:
     if high - low >= MAX_SEEDS:
         raise SeedRangeError(f"seeds '{text}': more than {MAX_SEEDS} seeds")
     return list(range(low, high + 1))
-
-
-def format_seed_ranges(seeds: list[int]) -> str:
-    """Return the shortest text `parse_seed_ranges` reads back as `seeds` (in order)."""
-    parts: list[str] = []
-    start = previous = None
-    for seed in seeds:
-        if previous is not None and seed == previous + 1:
-            previous = seed
-            continue
-        if start is not None:
-            parts.append(str(start) if start == previous else f'{start}-{previous}')
-        start = previous = seed
-    if start is not None:
-        parts.append(str(start) if start == previous else f'{start}-{previous}')
-    return ','.join(parts)

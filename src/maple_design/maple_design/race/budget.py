@@ -136,12 +136,6 @@ def task_count(max_experiments: int, min_survivors: int) -> int:
     return math.ceil(max_experiments / min_survivors)
 
 
-def parent_weights(num_elites: int) -> tuple[float, ...]:
-    """Parent selection weights by rank r = 1..Ne, `w_r = (Ne - r + 1) / (Ne (Ne + 1) / 2)`."""
-    total = num_elites * (num_elites + 1) / 2
-    return tuple((num_elites - rank + 1) / total for rank in range(1, num_elites + 1))
-
-
 def sd_shrink_factor(num_new: int, num_variables: int) -> float:
     """Per-iteration factor of the sampling sd, `(1 / N_new)^(1 / d)`."""
     return (1.0 / num_new) ** (1.0 / num_variables)

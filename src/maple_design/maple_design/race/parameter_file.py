@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import enum
-from pathlib import Path
 import re
 
 from maple_design.race.expressions import Expression, ExpressionError, format_number
@@ -259,11 +258,6 @@ def _space(source: str, parameters: list[tuple[_Line, Parameter]],
         raise line.fail(1, str(error)) from None
 
 
-def read_parameters(path: str | Path, digits: int = DEFAULT_DIGITS) -> ParameterSpace:
-    """Read an irace parameter file from `path` (see `parse_parameters`)."""
-    return parse_parameters(Path(path).read_text(encoding='utf-8'), str(path), digits)
-
-
 def _format_number(value: float, integral: bool) -> str:
     if integral or float(value).is_integer():
         return format_number(float(value))
@@ -311,8 +305,3 @@ def format_parameters(space: ParameterSpace, with_digits: bool = False) -> str:
     if with_digits:
         text += f'\n[global]\ndigits = {space.digits}\n'
     return text
-
-
-def write_parameters(space: ParameterSpace, path: str | Path, with_digits: bool = False) -> None:
-    """Write `format_parameters(space, with_digits)` to `path`."""
-    Path(path).write_text(format_parameters(space, with_digits), encoding='utf-8')
