@@ -367,19 +367,11 @@ def ray_segment_distance_m(origin_x: float, origin_y: float, dx: float, dy: floa
                            ) -> float:
     """Return the distance along a ray to a segment, `NO_HIT` where it misses.
 
-    The arena's one ray-segment cast: plain code that numba compiles too, so the sensors'
-    kernels (`maple_sim.sensors.kernels`) cast with this very function. A ray parallel to the
-    segment misses it; a ray starting on the segment hits it at 0.
-
-    Args:
-        origin_x: x of the ray's start, metres.
-        origin_y: y of the ray's start, metres.
-        dx: x of the ray's unit direction.
-        dy: y of the ray's unit direction.
-        start_x: x of the segment's start, metres.
-        start_y: y of the segment's start, metres.
-        edge_x: x of the segment's end minus its start, metres.
-        edge_y: y of the segment's end minus its start, metres.
+    The arena's one ray-segment cast, on plain floats in code numba compiles too, so the
+    sensors' kernels (`maple_sim.sensors.kernels`) cast with this very function. The ray
+    starts at (origin_x, origin_y), metres, along the unit vector (dx, dy); the segment runs
+    from (start_x, start_y) to that point plus (edge_x, edge_y), metres. A ray parallel to
+    the segment misses it; a ray starting on the segment hits it at 0.
 
     Returns:
         Metres (>= 0) or `NO_HIT`.
@@ -399,19 +391,11 @@ def ray_circle_distance_m(origin_x: float, origin_y: float, dx: float, dy: float
                           centre_x: float, centre_y: float, radius_squared_m2: float) -> float:
     """Return the distance along a ray to where it enters a circle, `NO_HIT` otherwise.
 
-    The arena's one ray-circle cast, compiled by the sensors' kernels as
-    `ray_segment_distance_m`. As Chipmunk's segment query (which the reference simulator's ray
-    casts use), a ray that starts inside a circle does not see it, so a robot's own body never
-    occludes its rays.
-
-    Args:
-        origin_x: x of the ray's start, metres.
-        origin_y: y of the ray's start, metres.
-        dx: x of the ray's unit direction.
-        dy: y of the ray's unit direction.
-        centre_x: x of the circle's centre, metres.
-        centre_y: y of the circle's centre, metres.
-        radius_squared_m2: the circle's squared radius, square metres.
+    The arena's one ray-circle cast, compiled by the kernels as `ray_segment_distance_m` is,
+    for a ray given as there and a circle centred on (centre_x, centre_y), metres, of squared
+    radius `radius_squared_m2`. As Chipmunk's segment query (which the reference simulator's
+    ray casts use), a ray that starts inside a circle does not see it, so a robot's own body
+    never occludes its rays.
 
     Returns:
         Metres (>= 0) or `NO_HIT`.
