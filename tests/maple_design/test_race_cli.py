@@ -140,6 +140,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
     (['--method', 'evostick', '--budget', '999'], 'below the minimum of 1000 runs'),
     (['--substeps', '0'], '--substeps must be at least 1, got 0'),
     (['--lookahead', '-1'], '--lookahead must not be negative, got -1'),
+    (['--jobs', '0'], '--jobs and --batch-size must be at least 1'),
 ])
 def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, message):
     out = tmp_path / 'run'

@@ -115,6 +115,16 @@ def parser() -> argparse.ArgumentParser:
     return commands
 
 
+def check_workers(args: argparse.Namespace) -> None:
+    """Check the options that size the work, which the race and the study share.
+
+    Raises:
+        EpisodeError: if --jobs or --batch-size is below 1.
+    """
+    if args.jobs < 1 or args.batch_size < 1:
+        raise EpisodeError('--jobs and --batch-size must be at least 1')
+
+
 def backend_options(args: argparse.Namespace) -> BackendOptions:
     """The backend the command line asks for."""
     return BackendOptions(args.backend, args.jobs, args.scheduler, args.cluster,
@@ -251,8 +261,7 @@ def main(argv: list[str] | None = None) -> int:
     keep_freed_memory()  # batches step faster (maple_controller.allocator)
     folder = None
     try:
-        if args.jobs < 1 or args.batch_size < 1:
-            raise EpisodeError('--jobs and --batch-size must be at least 1')
+        check_workers(args)
         if args.lookahead is not None and args.lookahead < 0:
             raise EpisodeError(f'--lookahead must not be negative, got {args.lookahead}')
         check_backend_options(backend_options(args))

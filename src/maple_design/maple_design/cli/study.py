@@ -22,7 +22,6 @@ import time
 from maple_controller.allocator import keep_freed_memory
 from maple_design.cli import race
 from maple_design.design.run_folder import DESIGN_SUBSTEPS, RunConfig
-from maple_design.episodes.batch_runner import EpisodeError
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE, EpisodePool
 from maple_design.episodes.spec import EpisodeSpec
 from maple_design.studies.execution import (
@@ -167,8 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     keep_freed_memory()  # batches step faster (maple_controller.allocator)
     folder = None
     try:
-        if args.jobs < 1 or args.batch_size < 1:
-            raise EpisodeError('--jobs and --batch-size must be at least 1')
+        race.check_workers(args)
         request = request_of(args)
         folder = study_folder(args, request)
         print(run(args, request, folder))

@@ -78,14 +78,7 @@ class EpisodePool:
     def run(self, specs: Sequence[EpisodeSpec], batch_size: int = DEFAULT_BATCH_SIZE,
             progress: ProgressCallback | None = None,
             record_dir: Path | None = None) -> list[EpisodeResult]:
-        """Run every episode and return the results in the order of `specs`.
-
-        Args:
-            specs: the episodes.
-            batch_size: at most this many episodes are stepped together in one worker.
-            progress: told how many episodes finished, after each batch.
-            record_dir: if given, one MCAP recording per episode is written there.
-        """
+        """Run every episode in batches spread over the processes (see `Backend.run`)."""
         size = balanced_batch_size(len(specs), self.jobs, batch_size)
         work = [([specs[i] for i in indices], indices) for indices in batches(specs, size)]
         results: dict[int, EpisodeResult] = {}

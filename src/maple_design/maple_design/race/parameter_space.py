@@ -13,7 +13,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 import re
 from types import MappingProxyType
-from typing import Union
+from typing import ClassVar, Union
 
 from maple_design.race.expressions import Expression, KEYWORDS
 
@@ -66,8 +66,8 @@ def _check_bounds(name: str, lower: Bound, upper: Bound, log: bool, integral: bo
 
 
 @dataclass(frozen=True)
-class Categorical:
-    """An unordered choice among text values (irace type `c`).
+class _Levels:
+    """A choice among text values: the fields and checks `Categorical` and `Ordinal` share.
 
     Attributes:
         name: the parameter name. switch: the command-line label, prepended to the value.
@@ -86,52 +86,52 @@ class Categorical:
 
 
 @dataclass(frozen=True)
-class Ordinal:
+class Categorical(_Levels):
+    """An unordered choice among text values (irace type `c`); fields as `_Levels`."""
+
+
+@dataclass(frozen=True)
+class Ordinal(_Levels):
     """An ordered choice among text values (irace type `o`); sampled by index."""
 
+
+@dataclass(frozen=True)
+class _Range:
+    """A number in [lower, upper]: the fields and checks `Integer` and `Real` share.
+
+    Attributes:
+        name: the parameter name. switch: the command-line label, prepended to the value.
+        lower: the lower bound, a number or an expression over other parameters.
+        upper: the upper bound, likewise. log: sampled on a log scale.
+        condition: active only where this is TRUE (None: always).
+    """
+
+    integral: ClassVar[bool] = False
+    """Whether the values (and constant bounds) are integers."""
+
     name: str
     switch: str
-    values: tuple[str, ...]
+    lower: Bound
+    upper: Bound
+    log: bool = False
     condition: Expression | None = None
 
     def __post_init__(self) -> None:
-        """Check name, switch and levels."""
+        """Check name, switch and bounds."""
         _check_name_and_switch(self.name, self.switch)
-        _check_levels(self.name, self.values)
+        _check_bounds(self.name, self.lower, self.upper, self.log, self.integral)
 
 
 @dataclass(frozen=True)
-class Integer:
+class Integer(_Range):
     """An integer in [lower, upper] (irace type `i`, `i,log`); bounds may be expressions."""
 
-    name: str
-    switch: str
-    lower: Bound
-    upper: Bound
-    log: bool = False
-    condition: Expression | None = None
-
-    def __post_init__(self) -> None:
-        """Check name, switch and bounds."""
-        _check_name_and_switch(self.name, self.switch)
-        _check_bounds(self.name, self.lower, self.upper, self.log, integral=True)
+    integral: ClassVar[bool] = True
 
 
 @dataclass(frozen=True)
-class Real:
+class Real(_Range):
     """A real in [lower, upper] rounded to the space's digits (irace type `r`, `r,log`)."""
-
-    name: str
-    switch: str
-    lower: Bound
-    upper: Bound
-    log: bool = False
-    condition: Expression | None = None
-
-    def __post_init__(self) -> None:
-        """Check name, switch and bounds."""
-        _check_name_and_switch(self.name, self.switch)
-        _check_bounds(self.name, self.lower, self.upper, self.log, integral=False)
 
 
 Parameter = Union[Categorical, Ordinal, Integer, Real]

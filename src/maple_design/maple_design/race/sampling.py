@@ -223,12 +223,8 @@ def sample_uniform(space: ParameterSpace, count: int, first_id: int, seed: int,
     def attempt(draws: NDArray[np.float64]) -> tuple[dict[str, Value], int | None]:
         return _fill(space, lambda i, p, v: uniform_value(space, p, v, draws[1 + i])), None
 
-    candidates = []
-    for offset in range(count):
-        key = DrawKey(seed, first_id + offset, iteration, round_index)
-        config, _ = _first_allowed(space, key, excluded, attempt)
-        candidates.append(Candidate(first_id + offset, config, None, iteration))
-    return tuple(candidates)
+    keys = [DrawKey(seed, first_id + offset, iteration, round_index) for offset in range(count)]
+    return _candidates(space, keys, excluded, attempt)
 
 
 def sample_from_model(space: ParameterSpace, model: SamplingModel, elites: Sequence[Candidate],
@@ -263,11 +259,17 @@ def sample_from_model(space: ParameterSpace, model: SamplingModel, elites: Seque
         return _fill(space, lambda i, p, v: model_value(
             space, p, entries[i], parent.configuration[p.name], v, float(draws[1 + i]))), parent.id
 
+    keys = [DrawKey(seed, first_id + offset, iteration, round_index) for offset in range(count)]
+    return _candidates(space, keys, excluded, attempt)
+
+
+def _candidates(space: ParameterSpace, keys: Sequence[DrawKey],
+                excluded: Collection[Configuration], attempt: _Attempt) -> tuple[Candidate, ...]:
+    """The first allowed configuration `attempt` draws for each key, as `key.candidate`."""
     candidates = []
-    for offset in range(count):
-        key = DrawKey(seed, first_id + offset, iteration, round_index)
+    for key in keys:
         config, parent = _first_allowed(space, key, excluded, attempt)
-        candidates.append(Candidate(first_id + offset, config, parent, iteration))
+        candidates.append(Candidate(key.candidate, config, parent, key.iteration))
     return tuple(candidates)
 
 
