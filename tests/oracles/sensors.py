@@ -41,7 +41,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.randomness import Stream, uniform, uniform_streams
+from maple_controller.randomness import Stream, uniform
 from maple_controller.reference_model import (
     GROUND_SENSOR_OFFSETS_M,
     LABEL_ANGLES_RAD,
@@ -90,6 +90,10 @@ RAY_ANGLES_RAD = tuple(PROXIMITY_RAY_OFFSET_RAD + PROXIMITY_RAY_SPACING_RAD * k
 RADIUS_SQUARED_M2 = EPUCK_RADIUS_M * EPUCK_RADIUS_M
 RAY_REACH_M = SENSOR_RING_RADIUS_M + PROXIMITY_RANGE_M + 1e-9
 """No ray point lies farther than this from its robot's centre (with a rounding margin)."""
+
+SENSOR_DRAWS = ((Stream.PROXIMITY_NOISE, NUM_PROXIMITY), (Stream.LIGHT_NOISE, NUM_LIGHT),
+                (Stream.GROUND_NOISE, NUM_GROUND))
+"""Each noisy sensor's stream and count; sensor k of a stream draws k."""
 
 PEER_REACH_SQUARED_M2 = (RAY_REACH_M + EPUCK_RADIUS_M) ** 2
 RAB_REACH_SQUARED_M2 = (RAB_MAX_RANGE_M * (1.0 + 1e-9)) ** 2
@@ -433,18 +437,15 @@ class LoopSensing:
                  maths: Maths = NUMPY_SCALARS) -> None:
         self._worlds = tuple(World.of(mission) for mission in missions)
         self._seeds = np.asarray(seeds, dtype=np.uint64)
-        streams = (Stream.PROXIMITY_NOISE, Stream.LIGHT_NOISE, Stream.GROUND_NOISE)
-        counts = (NUM_PROXIMITY, NUM_LIGHT, NUM_GROUND)  # sensor k of a stream draws k
-        self._sensor_streams = np.repeat(np.array([int(stream) for stream in streams]), counts)
-        self._sensor_draws = np.concatenate([np.arange(count) for count in counts])
         self._senders = np.arange(num_robots)
         self._maths = maths
 
     def robot(self, episode: int, swarm: Swarm, robot: int, step: int) -> RobotReadings:
         """Return one robot's readings of step `step`."""
         world, maths, seed = self._worlds[episode], self._maths, self._seeds[episode]
-        noise = [SENSOR_NOISE_LEVEL * (2.0 * draw - 1.0) for draw in uniform_streams(
-            seed, self._sensor_streams, robot, step, self._sensor_draws).tolist()]
+        noise = [SENSOR_NOISE_LEVEL * (2.0 * draw - 1.0)
+                 for stream, count in SENSOR_DRAWS
+                 for draw in uniform(seed, stream, robot, step, np.arange(count)).tolist()]
         loss_draws = uniform(seed, Stream.RAB_LOSS, robot, step, self._senders).tolist()
         return RobotReadings(
             proximity=noisy(proximity_of(world, swarm, robot), noise[:NUM_PROXIMITY]),

@@ -48,8 +48,8 @@ class SeedError(ValueError):
 
 
 # The hash's constants: SplitMix64's increment and multipliers, and one multiplier per key.
-# Public so that the bench's object interpreter, a twin of the hash in Python ints, uses the
-# very same numbers.
+# Public so that a twin of the hash in Python ints (the object interpreter the tests check
+# the controller against) uses the very same numbers.
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
 MIX_2 = np.uint64(0x94D049BB133111EB)
