@@ -21,7 +21,9 @@ controller, which must run on a robot's own small computer, does not depend on n
 this package compiles them. The ray casts are likewise `geometry`'s, compiled.
 
 The kernels take plain arrays and write the readings into arrays their caller allocated;
-only the lists of pairs and messages are allocated here.
+only the lists of pairs and messages are allocated here. numba's disk cache knows this file
+only: after changing a function it compiles from elsewhere (geometry's casts, randomness's
+rounds), delete this folder's `__pycache__/kernels.*.nb*` (a fresh clone compiles afresh).
 """
 
 from __future__ import annotations
