@@ -20,11 +20,11 @@ draw)` with one small numpy call per robot and stream, so the readings equal
 `BatchSensing.sense`'s. The ray casts are the arena's own (`geometry.ray_segment_distance_m`
 and `ray_circle_distance_m`, which the kernels compile), run here as plain Python. To be equal
 bit for bit the loop also computes as the compiled code does: the same expressions in the
-same order; a robot pair's line of sight is traced
-from the lower index to the higher, as the suite traces it once per unordered pair; and
-hypot, exp and atan2 are numpy's scalar ufuncs (`NUMPY_SCALARS`), because `math.hypot` (its
-own algorithm) and numpy's SIMD exp and arctan2 differ from each other in the last place
-for some arguments (cos, sin and sqrt agree). `MATH_MODULE` runs the loop on `math` instead:
+same order; a robot pair's line of sight is traced from the lower index to the higher, as
+the suite traces it once per unordered pair; and hypot, exp and atan2 are numpy's scalar
+ufuncs (`NUMPY_SCALARS`), because `math.hypot` (its own algorithm) and numpy's SIMD exp and
+arctan2 differ from each other in the last place for some arguments (cos, sin and sqrt
+agree). `MATH_MODULE` runs the loop on `math` instead:
 faster, equal to within a few ulps. `proximity_hits(..., every=True)` casts every wall and
 peer, the brute force the kernels' pre-selection is checked against.
 
