@@ -20,7 +20,7 @@ from maple_design.design.design_run import POST_EVALUATION_CANDIDATE
 from maple_design.design.run_folder import DESIGN_SUBSTEPS
 from maple_design.episodes.batch_runner import run_batch
 from maple_design.episodes.spec import EpisodeSpec
-from maple_design.race.parameter_file import read_parameters
+from maple_design.race.parameter_file import parse_parameters
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from support import design_runs
 from support.design_runs import journal_rows, journaled_count, ROS2, shortened_mission
@@ -56,7 +56,7 @@ def test_a_run_folder_holds_everything_a_paper_needs(uninterrupted):
     assert from_btcpp_xml((uninterrupted / 'best' / 'tree.xml').read_text()) == tree
     assert (uninterrupted / 'best' / 'software.dot').read_text().startswith('digraph')
     assert (uninterrupted / 'best' / 'software.yaml').stat().st_size > 0
-    assert read_parameters(uninterrupted / 'parameters.txt').num_variables == 41
+    assert parse_parameters((uninterrupted / 'parameters.txt').read_text()).num_variables == 41
     assert (uninterrupted / 'progress.png').read_bytes()[:4] == b'\x89PNG'
     assert 'iteration 1:' in (uninterrupted / 'race.log').read_text()
     post = json.loads((uninterrupted / 'post-evaluation' / 'scores.json').read_text())
@@ -140,6 +140,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
     (['--method', 'evostick', '--budget', '999'], 'below the minimum of 1000 runs'),
     (['--substeps', '0'], '--substeps must be at least 1, got 0'),
     (['--lookahead', '-1'], '--lookahead must not be negative, got -1'),
+    (['--jobs', '0'], '--jobs and --batch-size must be at least 1'),
 ])
 def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, message):
     out = tmp_path / 'run'
