@@ -17,7 +17,11 @@ import pytest
 
 from support.repository import PACKAGES, python_modules, SRC
 
-PACKAGE_API: dict[str, str] = {}
+PACKAGE_API: dict[str, str] = {
+    'configuration_from_command_line': "reads irace's printed configurations back into a "
+                                       'parameter vector (the inverse of `command_line`), for '
+                                       'users comparing with irace (experiments/irace_comparison)',
+}
 """Public definitions kept for users although no product code calls them: name -> why."""
 
 

@@ -7,11 +7,13 @@ import copy
 import numpy as np
 import pytest
 
-from maple_controller.reference_model import GROUND_BLACK, GROUND_GRAY, GROUND_WHITE
 from maple_sim.arena.floor import floor_color_at, floor_grayscale_at, FloorColor
 from maple_sim.arena.mission import load_mission, parse_mission
 
 BLACK, GRAY, WHITE = FloorColor.BLACK, FloorColor.GRAY, FloorColor.WHITE
+
+
+GROUND_BLACK, GROUND_GRAY, GROUND_WHITE = 0.0, 127.0 / 255.0, 1.0  # RM1.1 ground readings
 
 
 def test_the_colours_read_as_the_reference_ground_sensor():

@@ -8,9 +8,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 import numpy as np
 
-from maple_controller.randomness import Stream, stream_keys, uniform_from_keys
+from maple_controller.randomness import Stream, stream_keys
 from maple_sim.arena import geometry
 from maple_sim.sensors import kernels
+from support.draws import uniform_from_keys
 
 KEYS = st.integers(min_value=0, max_value=2**64 - 1)
 COUNTERS = st.integers(min_value=0, max_value=2**63 - 1)

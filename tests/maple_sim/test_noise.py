@@ -1,7 +1,7 @@
 """RM1.1 noise: uniform sensor noise with clamping and wheel noise, keyed by robot and step.
 
 Also covers the vectorised randomness helpers the noise keys are built on
-(`stream_keys`, `uniform_from_keys`, `uniform_streams`).
+(`stream_keys`, `uniform_from_keys`).
 """
 
 from __future__ import annotations
@@ -19,13 +19,12 @@ from maple_controller.randomness import (
     Stream,
     stream_keys,
     uniform,
-    uniform_from_keys,
-    uniform_streams,
 )
 from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission
 from maple_sim.sensors.noise import NoiseKeys, seed_array
 from maple_sim.sensors.suite import sense
+from support.draws import uniform_from_keys
 
 SEEDS = np.array([3, 11], dtype=np.uint64)
 FIELDS = {Stream.PROXIMITY_NOISE: 'proximity', Stream.LIGHT_NOISE: 'light',
@@ -121,7 +120,7 @@ def test_noise_keys_draw_uniform_and_standard_normal_of_the_full_keys_bit_for_bi
 def test_the_vectorised_randomness_helpers_equal_uniform_bit_for_bit():
     streams = np.array([Stream.PROXIMITY_NOISE, Stream.RAB_LOSS, Stream.EVOLUTION])
     seeds, robots = np.array([[0], [2**64 - 1]], dtype=np.uint64), np.arange(5)
-    fused = uniform_streams(seeds[..., None], streams, robots[:, None], 123, 4)  # (2, 5, 3)
+    fused = uniform_from_keys(stream_keys(seeds[..., None], streams, robots[:, None]), 123, 4)
     for k, stream in enumerate(streams):
         assert fused[..., k].tobytes() == uniform(seeds, stream, robots, 123, 4).tobytes()
     keys = stream_keys(seeds, Stream.WHEEL_NOISE, robots)

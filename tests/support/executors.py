@@ -30,10 +30,16 @@ from maple_controller.execution.trees.tick import (
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import BehaviourState, run_behaviour_call
 from maple_controller.modules.catalogue import ModuleProfile
-from maple_controller.randomness import step_draws, Stream, uniform
+from maple_controller.randomness import EpisodeKeys, StepDraws, Stream, uniform
 from maple_controller.validation import BoolArray, FloatArray
 
 Seeds = NDArray[np.uint64]
+
+
+def step_draws(seeds: Seeds, robot_ids: IntArray, step: int, streams: tuple[Stream, ...]
+               ) -> StepDraws:
+    """One step's draws of `streams`, keyed as a controller keys them once per episode."""
+    return EpisodeKeys.of(seeds, robot_ids, streams).at_step(step)
 
 
 def tick_trees(trees: CompiledTrees, inputs: ModuleInputs, state: TreeState, seeds: Seeds,

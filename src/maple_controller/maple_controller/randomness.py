@@ -220,38 +220,6 @@ def bits_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 
         return draw_round(step_round(np.asarray(keys, dtype=np.uint64), steps), draws)
 
 
-def uniform_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 0
-                      ) -> NDArray[np.float64]:
-    """Return float64 numbers in [0, 1) equal bit for bit to `uniform` for the keys' draws.
-
-    Args:
-        keys: uint64 keys from `stream_keys`.
-        step: control step(s), non-negative integers.
-        draw: draw index(es), non-negative integers.
-
-    Returns:
-        float64 array shaped like the broadcast of keys, step and draw.
-    """
-    return unit_interval(bits_from_keys(keys, step, draw))
-
-
-def uniform_streams(seed: ArrayLike, streams: ArrayLike, robot: ArrayLike, step: ArrayLike,
-                    draw: ArrayLike = 0) -> NDArray[np.float64]:
-    """Return `uniform` for an array of streams in one vectorised call.
-
-    Args:
-        seed: episode seed(s), integers in [0, 2**64 - 1].
-        streams: `Stream` value(s), an int array broadcasting with the other keys.
-        robot: robot index(es), non-negative integers.
-        step: control step(s), non-negative integers.
-        draw: draw index(es), non-negative integers.
-
-    Returns:
-        float64 array in [0, 1), element for element equal to `uniform(seed, stream, ...)`.
-    """
-    return uniform_from_keys(stream_keys(seed, streams, robot), step, draw)
-
-
 def step_keys(keys: NDArray[np.uint64], step: ArrayLike) -> NDArray[np.uint64]:
     """Return the hash state fixed by (seed, stream, robot, step): the third round of four.
 
@@ -334,9 +302,3 @@ class EpisodeKeys:
     def at_step(self, step: int) -> StepDraws:
         """Return the draws of one control step (the step round done for every robot)."""
         return StepDraws(self.streams, step_keys(self.keys, step))
-
-
-def step_draws(seeds: ArrayLike, robot_ids: ArrayLike, step: int,
-               streams: tuple[Stream, ...]) -> StepDraws:
-    """Return `EpisodeKeys.of(seeds, robot_ids, streams).at_step(step)`."""
-    return EpisodeKeys.of(seeds, robot_ids, streams).at_step(step)

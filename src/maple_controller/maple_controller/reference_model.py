@@ -43,11 +43,6 @@ GROUND_SENSOR_OFFSETS_M: tuple[tuple[float, float], ...] = (
 )
 """Robot-frame (x forward, y left) positions of the 3 ground sensors."""
 
-GROUND_BLACK = 0.0
-GROUND_GRAY = 127.0 / 255.0
-GROUND_WHITE = 1.0
-"""Noise-free ground readings of the three floor colours (grayscale / 255)."""
-
 RAB_MAX_RANGE_M = 0.7
 """Range-and-bearing communication range (centre to centre)."""
 

@@ -97,7 +97,7 @@ _unit_interval = _compiled_from_controller(randomness.unit_interval)
 
 @_compiled
 def uniform_draw(key: np.uint64, step: np.uint64, draw: np.uint64) -> float:
-    """Return `randomness.uniform_from_keys(key, step, draw)` for one key of `stream_keys`."""
+    """Return the uniform draw `randomness.uniform` makes for one key of `stream_keys`."""
     return _unit_interval(_draw_round(_step_round(key, step), draw))
 
 
@@ -125,7 +125,7 @@ def sensor_noise(keys: NDArray[np.uint64], step: int, counts: NDArray[np.intp],
 
 @_kernel(numba.void(_read(_U8, 2), _U8, _written(_F8, 3)))
 def uniform_draws(keys: NDArray[np.uint64], step: int, draws: FloatArray) -> None:
-    """Write draws[b, i, k] = `uniform_from_keys(keys[b, i], step, k)` for every k."""
+    """Write draws[b, i, k] = the uniform draw of `keys[b, i]` at (step, k) for every k."""
     for b in range(keys.shape[0]):
         for i in range(keys.shape[1]):
             for k in range(draws.shape[2]):

@@ -66,7 +66,7 @@ class StepNoise:
         light: (B, N, 8) float64, likewise on LIGHT_NOISE.
         ground: (B, N, 3) float64, likewise on GROUND_NOISE.
         rab_keys: (B, N) uint64 `stream_keys` of RAB_LOSS per receiver; finish a loss draw
-            with `uniform_from_keys(rab_keys[b, i], step, sender)`.
+            with the uniform draw of `rab_keys[b, i]` at (step, sender).
     """
 
     proximity: FloatArray
