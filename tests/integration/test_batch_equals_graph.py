@@ -18,7 +18,7 @@ from rclpy.time import Time
 from maple_controller import randomness
 from maple_controller.randomness import Stream
 from maple_controller.ros import topics
-from maple_design.ros.episode_recording import read_messages, read_tracking
+from maple_design.recording.episode_recording import read_messages, read_tracking
 from support.design_runs import shortened_mission
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
@@ -38,7 +38,7 @@ EVOSTICK = ('--nn-config --ninputs 24 --noutputs 2 --weights '
 
 def pose_log_lags_ns(recording: Path) -> list[int]:
     """Each recorded pose's stamp minus its log time (the recorder's simulated clock)."""
-    return [Time.from_msg(record.msg.header.stamp).nanoseconds - record.log_time_ns
+    return [Time(**record.payload['header']['stamp']).nanoseconds - record.log_time_ns
             for record in read_messages(recording, frozenset({topics.TRACKING_POSES.name}))]
 
 

@@ -34,7 +34,7 @@ from maple_controller.execution.controller import make_controller
 from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.ros import conversions, topics
 from maple_controller.software.source import load_software
-from maple_design.ros.episode_recording import EpisodeRecorder, read_messages
+from maple_design.recording.episode_recording import EpisodeRecorder, read_messages
 from maple_sim.arena.markers import arena_markers
 from maple_sim.arena.mission import load_mission
 from maple_sim.simulation import BatchSimulation
@@ -98,8 +98,9 @@ def recorded_sensing(path: Path) -> dict[int, dict[int, dict[str, object]]]:
                        for topic in topics.ROBOT_SENSOR_TOPICS)
     for record in read_messages(path, wanted):
         namespace, name = record.topic.rsplit('/', 1)
-        step = conversions.stamp_to_step(record.msg.header.stamp)
-        sensed.setdefault(step, {}).setdefault(namespaces[namespace], {})[name] = record.msg
+        msg = conversions.payload_to_msg(record.payload, topics.PROXIMITY.msg_type)
+        step = conversions.stamp_to_step(msg.header.stamp)
+        sensed.setdefault(step, {}).setdefault(namespaces[namespace], {})[name] = msg
     return sensed
 
 

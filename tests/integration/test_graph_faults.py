@@ -19,8 +19,8 @@ import time
 
 import pytest
 
+from maple_design.recording.episode_recording import read_tracking
 from maple_design.recording.mcap_reading import read_recording
-from maple_design.ros.episode_recording import read_tracking
 from support.design_runs import shortened_mission
 from support.process_tree import alive, command_line, descendants
 from support.repository import WORKSPACE

@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from maple_design.ros.episode_recording import read_tracking
+from maple_design.recording.episode_recording import read_tracking
 from support.design_runs import shortened_mission
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment

@@ -8,9 +8,9 @@ import sys
 
 import pytest
 
-from maple_design.recording.mcap_reading import read_channels, read_raw_messages
+from maple_design.recording.episode_recording import EpisodeRecorder
+from maple_design.recording.mcap_reading import read_recording
 from maple_design.ros.contract_loopback import synthetic_contract_step
-from maple_design.ros.episode_recording import EpisodeRecorder
 from support.ros_processes import in_loopback_namespace, ros_environment
 
 DRIVER = Path(__file__).parents[1] / 'support' / 'record_replay_driver.py'
@@ -21,7 +21,7 @@ pytestmark = [pytest.mark.graph, pytest.mark.slow]
 
 def by_topic(path: Path) -> dict[str, list[bytes]]:
     messages: dict[str, list[bytes]] = {}
-    for message in read_raw_messages(path):
+    for message in read_recording(path).messages:
         messages.setdefault(message.topic, []).append(message.data)
     return messages
 
@@ -41,7 +41,8 @@ def test_a_replayed_recording_records_back_to_the_same_messages(tmp_path):
                             env=ros_environment(), capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
     assert not copy.with_name('graph.mcap.partial').exists()
-    assert [c.topic for c in read_channels(copy)] == [c.topic for c in read_channels(original)]
+    assert [c.topic for c in read_recording(copy).channels] == \
+        [c.topic for c in read_recording(original).channels]
     recorded, expected = by_topic(copy), by_topic(original)
     assert recorded.keys() == expected.keys()
     for topic, messages in expected.items():

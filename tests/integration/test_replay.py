@@ -9,14 +9,9 @@ import sys
 
 import pytest
 
-from maple_design.recording.mcap_reading import (
-    read_channels,
-    read_raw_messages,
-    RecordingError,
-    replay_offsets_s,
-)
+from maple_design.recording.episode_recording import EpisodeRecorder
+from maple_design.recording.mcap_reading import read_recording, RecordingError, replay_offsets_s
 from maple_design.ros.contract_loopback import synthetic_contract_step
-from maple_design.ros.episode_recording import EpisodeRecorder
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
 
@@ -53,7 +48,7 @@ def test_every_recorded_message_is_republished_in_order(tmp_path):
     replayed = json.loads(out.read_text())
     assert replayed['returncode'] == 0, replayed['output']
     expected: dict[str, list[str]] = {}
-    for message in read_raw_messages(recording):
+    for message in read_recording(recording).messages:
         expected.setdefault(message.topic, []).append(message.data.hex())
     assert replayed['received'].keys() == expected.keys()
     for topic, messages in expected.items():
@@ -65,7 +60,7 @@ def test_every_recorded_message_is_republished_in_order(tmp_path):
 
 
 def test_the_recorded_qos_is_read_back(tmp_path):
-    channels = {c.topic: c for c in read_channels(record(tmp_path / 'run.mcap'))}
+    channels = {c.topic: c for c in read_recording(record(tmp_path / 'run.mcap')).channels}
     assert channels['/tracking/score'].transient_local and channels['/tracking/score'].reliable
     assert not channels['/epuck_00/proximity'].transient_local
     assert channels['/epuck_00/proximity'].type_name == 'sensor_msgs/msg/PointCloud2'
@@ -81,7 +76,7 @@ def test_a_file_that_is_not_a_recording_is_one_line_and_a_failure(tmp_path):
     bogus = tmp_path / 'notes.mcap'
     bogus.write_text('hello')
     with pytest.raises(RecordingError, match='not a readable MCAP file'):
-        read_channels(bogus)
+        read_recording(bogus)
     result = subprocess.run([str(WORKSPACE / 'bin' / 'ros2'), 'run', 'maple_design', 'replay',
                              str(bogus)], env=ros_environment(), capture_output=True, text=True,
                             timeout=60)
@@ -92,4 +87,4 @@ def test_a_file_that_is_not_a_recording_is_one_line_and_a_failure(tmp_path):
 
 def test_an_unfinished_recording_is_named_as_such(tmp_path):
     with pytest.raises(RecordingError, match='no such recording'):
-        read_channels(tmp_path / 'missing.mcap')
+        read_recording(tmp_path / 'missing.mcap')

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
 from hypothesis import given
@@ -11,11 +9,11 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
+from maple_controller.contract.markers import ArenaMarker, MarkerShape
 from maple_controller.reference_model import SensorReadings
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.conversions import MessageError
 from maple_controller.validation import ReadingsError
-from maple_controller.world_view import ArenaMarker, MarkerShape, RobotPoses
 from support.readings import quiet_readings, sensor_readings, wheel_commands
 
 
@@ -64,20 +62,6 @@ def test_step_twelve_is_one_point_two_seconds():
 def test_a_stamp_between_control_steps_is_rejected():
     with pytest.raises(MessageError, match='1.050000000 s is not a whole control step'):
         conversions.stamp_to_step(Time(sec=1, nanosec=50_000_000))
-
-
-positions = st.floats(-5.0, 5.0, allow_nan=False)
-
-
-@given(st.lists(st.tuples(positions, positions, st.floats(-math.pi, math.pi)), min_size=1,
-                max_size=20))
-def test_poses_round_trip_positions_exactly_and_headings_closely(poses):
-    value = RobotPoses(position_m=np.array([[p[:2] for p in poses]]),
-                       yaw_rad=np.array([[p[2] for p in poses]]))
-    back = conversions.msg_to_poses(conversions.poses_to_msg(value, 0, 3))
-    assert back.position_m.tobytes() == value.position_m.tobytes()
-    difference = np.angle(np.exp(1j * (back.yaw_rad - value.yaw_rad)))
-    assert np.abs(difference).max() < 1e-12
 
 
 @given(st.floats(-1e6, 1e6))

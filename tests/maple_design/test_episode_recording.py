@@ -7,16 +7,16 @@ from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
 
-from maple_controller.ros import topics
-from maple_design.recording.mcap_file import RecordingWriter
-from maple_design.ros.contract_loopback import synthetic_contract_step
-from maple_design.ros.episode_recording import (
+from maple_controller.contract import topics
+from maple_controller.contract.schemas import message_definition, qos_to_yaml
+from maple_design.recording.episode_recording import (
     contract_channels,
     EpisodeRecorder,
     read_messages,
     read_tracking,
 )
-from maple_design.ros.message_definitions import message_definition, qos_to_yaml
+from maple_design.recording.mcap_file import RecordingWriter
+from maple_design.ros.contract_loopback import synthetic_contract_step
 
 ROBOTS, STEPS = 4, 6
 
@@ -75,9 +75,9 @@ def test_schemas_and_channels_are_as_rosbag2_writes_them(recording):
 def test_every_message_is_logged_at_its_simulated_time(recording):
     path, _ = recording
     for record in read_messages(path):
-        if hasattr(record.msg, 'header') and record.topic != '/arena/markers':
-            stamp = record.msg.header.stamp
-            assert record.log_time_ns == stamp.sec * 10**9 + stamp.nanosec
+        if 'header' in record.payload and record.topic != '/arena/markers':
+            stamp = record.payload['header']['stamp']
+            assert record.log_time_ns == stamp['sec'] * 10**9 + stamp['nanosec']
 
 
 def test_a_definition_lists_each_dependency_once_after_a_separator():

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors.ground import ground_points_m, ground_values
 from maple_sim.sensors.suite import sense
 

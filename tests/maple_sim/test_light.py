@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from maple_controller.reference_model import LABEL_ANGLES_RAD
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission, parse_mission
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors.light import angular_weights, LIGHT_SENSOR_HEIGHT_M, light_values
 from maple_sim.sensors.suite import sense
 

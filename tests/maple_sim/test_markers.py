@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from maple_controller.world_view import MarkerShape
+from maple_controller.contract.markers import MarkerShape
 from maple_sim.arena.geometry import HalfPlane, Polygon
 from maple_sim.arena.markers import (
     arena_markers,

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from maple_controller.reference_model import LABEL_ANGLES_RAD, SENSOR_RING_RADIUS_M
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.geometry import ray_circle_distances, ray_segment_distances
 from maple_sim.arena.mission import load_mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
 from maple_sim.placement import initial_poses
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors.proximity import (
     proximity_response,
     proximity_values,

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from maple_controller.randomness import Stream, uniform
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.geometry import ray_circle_distances
 from maple_sim.arena.mission import load_mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
 from maple_sim.placement import initial_poses
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors.range_and_bearing import in_sight, rab_geometry, rab_messages
 from maple_sim.sensors.suite import sense
 

@@ -23,8 +23,8 @@ from maple_controller.reference_model import (
     SensorReadings,
     WheelCommand,
 )
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission
+from maple_sim.poses import RobotPoses
 from maple_sim.simulation import BatchSimulation
 
 GOLDEN_PATH = pathlib.Path(__file__).with_name('golden_simulation.json')

@@ -49,7 +49,7 @@ def main() -> int:
     node = rclpy.create_node('tracker')
     publisher = node.create_publisher(  # the tracker's QoS
         Float64, topics.TRACKING_SCORE.name,
-        topics.for_whole_episode(topics.TRACKING_SCORE.qos, args.steps))
+        topics.TRACKING_SCORE.qos_for_whole_episode(args.steps))
     graph = QuietGraph()
     try:
         listener.wait_for_tracker(graph, 20.0)

@@ -22,6 +22,7 @@ from maple_controller.reference_model import WheelCommand
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.matching import once
 from maple_sim.arena.mission import load_mission
+from maple_sim.ros.conversions import msg_to_poses
 
 ROS2 = str(Path(__file__).resolve().parents[2] / 'ros2_ws' / 'bin' / 'ros2')
 WHEELS = (0.1, 0.12)
@@ -72,7 +73,7 @@ class ScriptedSwarm:
 
     def _on_poses(self, msg: object) -> None:
         step = conversions.stamp_to_step(msg.header.stamp)
-        self.poses[step] = conversions.msg_to_poses(msg).position_m[0]
+        self.poses[step] = msg_to_poses(msg).position_m[0]
 
 
 def main() -> int:

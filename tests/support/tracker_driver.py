@@ -24,8 +24,9 @@ import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from maple_controller.ros import conversions, topics
-from maple_controller.world_view import RobotPoses
+from maple_controller.ros import topics
+from maple_sim.poses import RobotPoses
+from maple_sim.ros.conversions import poses_to_msg
 
 ROS2 = str(Path(__file__).resolve().parents[2] / 'ros2_ws' / 'bin' / 'ros2')
 ROBOTS, STEPS = 20, 1200
@@ -63,7 +64,7 @@ def run(skip: int, stall: int) -> dict:
             continue
         poses = RobotPoses(position_m=scripted_position(step)[None], yaw_rad=np.zeros((1, ROBOTS)))
         expected += step > 0  # the starting positions are not scored
-        publisher.publish(conversions.poses_to_msg(poses, 0, step))
+        publisher.publish(poses_to_msg(poses, 0, step))
         if step == stall:
             time.sleep(0.5)  # every stalled step has reached the stopped tracker's host
             tracker.send_signal(signal.SIGCONT)

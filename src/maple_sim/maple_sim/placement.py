@@ -23,9 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.randomness import check_seed, Stream, uniform
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import Mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
+from maple_sim.poses import RobotPoses
 
 MAX_ATTEMPTS = 1000
 """Proposals per robot before the placement is declared impossible (the reference's limit)."""

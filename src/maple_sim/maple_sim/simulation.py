@@ -26,12 +26,12 @@ from numpy.typing import NDArray
 
 from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.validation import ReadingsError
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import Mission
 from maple_sim.physics.batch import SpaceBatch
 from maple_sim.physics.epuck import body_velocity
 from maple_sim.physics.space import DEFAULT_SUBSTEPS, EpisodeSpace
 from maple_sim.placement import initial_poses
+from maple_sim.poses import RobotPoses
 from maple_sim.robot_model import WheelResponse
 from maple_sim.sensors.noise import seed_array
 from maple_sim.sensors.suite import BatchSensing, mission_groups

@@ -100,7 +100,7 @@ def render_first_episode(specs: list[EpisodeSpec], path: Path) -> None:
 def run_graph_episodes(specs: list[EpisodeSpec], args: argparse.Namespace,
                        progress: Callable[[int], None]) -> list[EpisodeResult]:
     """Run each episode as its own ROS 2 graph, `--jobs` graphs at a time."""
-    from maple_design.ros.episode_recording import recording_name  # noqa: PLC0415 - rclpy
+    from maple_design.recording.episode_recording import recording_name  # noqa: PLC0415
     from maple_design.ros.graph_runner import GraphError, run_graph_episode  # noqa: PLC0415
 
     def one(spec: EpisodeSpec) -> EpisodeResult:

@@ -228,7 +228,7 @@ def post_evaluate(run: DesignRun, software: ControlSoftware, count: int) -> list
 def recorded_post_evaluation(config: RunConfig, software: ControlSoftware, folder: Path,
                              pool: Backend) -> list[Path]:
     """Record the first `config.record_count` post-evaluation episodes to MCAP in `folder`."""
-    from maple_design.ros.episode_recording import recording_name  # needs rclpy: only here
+    from maple_design.recording.episode_recording import recording_name  # noqa: PLC0415
     specs = [EpisodeSpec(config.mission, task.seed, format_software(software), config.profile)
              for task in post_evaluation_tasks(min(config.record_count, config.post_eval))]
     if not specs:

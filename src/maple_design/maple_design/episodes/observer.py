@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Protocol
 
 from maple_controller.reference_model import SensorReadings, WheelCommand
-from maple_controller.world_view import RobotPoses
+from maple_sim.poses import RobotPoses
 
 
 class StepObserver(Protocol):

@@ -40,7 +40,7 @@ def _run_indexed(specs: list[EpisodeSpec], indices: list[int],
                  record_dir: Path | None) -> list[tuple[int, EpisodeResult]]:
     observer = None
     if record_dir is not None:
-        from maple_design.ros.episode_recording import BatchRecorder  # needs rclpy: only here
+        from maple_design.recording.episode_recording import BatchRecorder  # noqa: PLC0415
         observer = BatchRecorder(record_dir, specs)
     return list(zip(indices, run_batch(specs, observer), strict=True))
 

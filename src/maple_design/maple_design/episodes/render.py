@@ -26,11 +26,12 @@ from matplotlib.patches import Circle, Rectangle
 import numpy as np
 from numpy.typing import NDArray
 
+from maple_controller.contract.markers import ArenaMarker, MarkerShape
 from maple_controller.reference_model import CONTROL_PERIOD_S, SensorReadings, WheelCommand
-from maple_controller.world_view import ArenaMarker, MarkerShape, RobotPoses
 from maple_sim.arena.markers import arena_markers
 from maple_sim.arena.mission import Mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
+from maple_sim.poses import RobotPoses
 
 RENDER_SUFFIXES = ('.png', '.gif')
 """The file kinds `EpisodeRenderer` writes, chosen by the path's suffix."""

@@ -14,6 +14,7 @@ import numpy as np
 from rclpy.node import Node
 
 from maple_controller import randomness
+from maple_controller.contract.markers import ArenaMarker, MarkerShape
 from maple_controller.randomness import Stream
 from maple_controller.reference_model import (
     MAX_WHEEL_SPEED_M_S,
@@ -22,7 +23,8 @@ from maple_controller.reference_model import (
     WheelCommand,
 )
 from maple_controller.ros import conversions, topics
-from maple_controller.world_view import ArenaMarker, MarkerShape, RobotPoses
+from maple_sim.poses import RobotPoses
+from maple_sim.ros.conversions import msg_to_poses, poses_to_msg
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,7 +131,7 @@ class ContractPublisher(Node):
             publishers[topics.CMD_VEL.name].publish(commands[robot])
         self._global[topics.CLOCK.name].publish(conversions.step_to_clock(step))
         self._global[topics.TRACKING_POSES.name].publish(
-            conversions.poses_to_msg(values.poses, 0, step))
+            poses_to_msg(values.poses, 0, step))
         self._global[topics.TRACKING_SCORE.name].publish(conversions.score_to_msg(values.score))
         self._global[topics.ARENA_MARKERS.name].publish(
             conversions.markers_to_msg(values.markers))
@@ -175,6 +177,6 @@ class ContractSubscriber(Node):
             readings=conversions.msgs_to_readings(sensed, self._num_robots),
             command=conversions.msgs_to_wheel_command(
                 [robot_msg(r, topics.CMD_VEL) for r in robots]),
-            poses=conversions.msg_to_poses(self._latest[topics.TRACKING_POSES.name]),
+            poses=msg_to_poses(self._latest[topics.TRACKING_POSES.name]),
             score=conversions.msg_to_score(self._latest[topics.TRACKING_SCORE.name]),
             markers=tuple(conversions.msg_to_markers(self._latest[topics.ARENA_MARKERS.name])))

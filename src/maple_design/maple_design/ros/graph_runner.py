@@ -197,7 +197,7 @@ class ScoreListener:
         self._subscription = self._node.create_subscription(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
             lambda msg: self.scores.append(msg.data),
-            topics.for_whole_episode(topics.TRACKING_SCORE.qos, duration_steps))
+            topics.TRACKING_SCORE.qos_for_whole_episode(duration_steps))
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self._node)
 

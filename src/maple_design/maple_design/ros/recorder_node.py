@@ -27,9 +27,8 @@ from rosgraph_msgs.msg import Clock
 from maple_controller.ros import topics
 from maple_controller.ros.endpoints import quiet_subscription_events
 from maple_controller.ros.matching import once
+from maple_design.recording.episode_recording import contract_channels
 from maple_design.recording.mcap_file import RecordingWriter
-from maple_design.ros.episode_recording import contract_channels
-from maple_sim.ros.lockstep import RECORDER_PROGRESS
 
 DRAIN_QUIET_S = 0.3
 DRAIN_LIMIT_S = 5.0
@@ -75,7 +74,7 @@ class RecorderNode(Node):
         self._progress: Publisher | None = None
         self._contract_subscriptions = [
             self.create_subscription(topic.msg_type, name, self._keeper(name),
-                                     topics.with_depth_at_least(topic.qos, HISTORY_DEPTH),
+                                     topic.qos_with_depth_at_least(HISTORY_DEPTH),
                                      raw=True,
                                      event_callbacks=quiet_subscription_events())
             for name, topic in topics.all_topics(robots)]
@@ -88,7 +87,8 @@ class RecorderNode(Node):
         A lockstep simulator awaiting recorders starts only then, so no message is lost.
         """
         self._progress = self.create_publisher(
-            RECORDER_PROGRESS.msg_type, RECORDER_PROGRESS.name, RECORDER_PROGRESS.qos)
+            topics.RECORDER_PROGRESS.msg_type, topics.RECORDER_PROGRESS.name,
+            topics.RECORDER_PROGRESS.qos)
 
     def _episode_metadata(self) -> dict[str, str]:
         untyped = ParameterDescriptor(dynamic_typing=True)

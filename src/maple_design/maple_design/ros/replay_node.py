@@ -11,7 +11,6 @@ truncated or corrupted recording is named in one line, and what is readable is p
 from __future__ import annotations
 
 import argparse
-import importlib
 from pathlib import Path
 import sys
 import time
@@ -19,12 +18,14 @@ import time
 import rclpy
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from rclpy.serialization import serialize_message
 
+from maple_controller.contract.topics import Qos
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.matching import SETTLE_S
 from maple_controller.ros.shutdown import shut_down, stopped_by_signals
+from maple_design.recording.episode_recording import episode_trace, recorded_mission
 from maple_design.recording.info import recording_info
 from maple_design.recording.mcap_reading import (
     read_recording,
@@ -34,7 +35,6 @@ from maple_design.recording.mcap_reading import (
     replay_offsets_s,
 )
 from maple_design.recording.render import FORMATS, render_recording, RenderError
-from maple_design.ros.episode_recording import episode_trace, recorded_mission
 from maple_sim.arena.mission import load_mission, MissionError
 
 DELIVERY_TIMEOUT_S = 5.0
@@ -43,21 +43,15 @@ DELIVERY_TIMEOUT_S = 5.0
 
 def message_class(type_name: str) -> type:
     """Return the generated class of 'pkg/msg/Type', or raise RecordingError naming it."""
-    package, _, name = type_name.partition('/msg/')
     try:
-        return getattr(importlib.import_module(f'{package}.msg'), name)
+        return topics.message_class(type_name)
     except (ImportError, AttributeError) as error:
         raise RecordingError(f'message type {type_name} is not installed') from error
 
 
 def channel_qos(channel: RecordedChannel) -> QoSProfile:
     """Return the QoS the recorded publisher offered."""
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=channel.depth,
-        reliability=(ReliabilityPolicy.RELIABLE if channel.reliable
-                     else ReliabilityPolicy.BEST_EFFORT),
-        durability=(DurabilityPolicy.TRANSIENT_LOCAL if channel.transient_local
-                    else DurabilityPolicy.VOLATILE))
+    return topics.qos_profile(Qos(channel.depth, channel.reliable, channel.transient_local))
 
 
 class ReplayNode(Node):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from maple_controller.world_view import ArenaMarker, MarkerShape
+from maple_controller.contract.markers import ArenaMarker, MarkerShape
 from maple_sim.arena.floor import FloorColor
 from maple_sim.arena.geometry import Disc, HalfPlane, Polygon, Region
 from maple_sim.arena.mission import Mission

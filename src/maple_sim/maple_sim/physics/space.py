@@ -19,7 +19,6 @@ from pymunk._chipmunk import lib as chipmunk
 import pymunk.batch
 
 from maple_controller.reference_model import CONTROL_PERIOD_S
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.geometry import Arena, WallBox
 from maple_sim.physics.epuck import (
     body_velocity,
@@ -33,6 +32,7 @@ from maple_sim.physics.epuck import (
     WALL_ELASTICITY,
     WALL_FRICTION,
 )
+from maple_sim.poses import RobotPoses
 
 DEFAULT_SUBSTEPS = 10
 """Physics sub-steps per 0.1 s control step (the reference's 10 dynamics2d iterations)."""

@@ -27,7 +27,7 @@ from maple_controller.ros.matching import SETTLE_S
 from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_sim.arena.markers import arena_markers
 from maple_sim.arena.mission import load_mission, MissionError
-from maple_sim.ros.lockstep import RECORDER_PROGRESS
+from maple_sim.ros.conversions import poses_to_msg
 from maple_sim.simulation import BatchSimulation
 
 RESEND_S = 1.0
@@ -104,8 +104,8 @@ class SimulatorNode(Node):
                 self._command_callback(r), topics.CMD_VEL.qos,
                 event_callbacks=quiet_subscription_events()) for r in robots]
         self._progress = self.create_subscription(
-            RECORDER_PROGRESS.msg_type, RECORDER_PROGRESS.name, self._on_progress,
-            RECORDER_PROGRESS.qos, event_callbacks=quiet_subscription_events())
+            topics.RECORDER_PROGRESS.msg_type, topics.RECORDER_PROGRESS.name, self._on_progress,
+            topics.RECORDER_PROGRESS.qos, event_callbacks=quiet_subscription_events())
         if self._wait_for_tracker:
             self._tracker_score = self.create_subscription(
                 topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
@@ -161,7 +161,7 @@ class SimulatorNode(Node):
             sensed = conversions.readings_to_msgs(self._readings, 0, robot, step)
             for topic in topics.ROBOT_SENSOR_TOPICS:
                 publishers[topic.name].publish(getattr(sensed, topic.name))
-        self._poses.publish(conversions.poses_to_msg(self.simulation.poses(), 0, step))
+        self._poses.publish(poses_to_msg(self.simulation.poses(), 0, step))
         self.finished = step >= self.mission.duration_steps
 
     def _on_command(self, robot: int, msg: object) -> None:

@@ -11,9 +11,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.reference_model import GROUND_SENSOR_OFFSETS_M
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.floor import floor_grayscale_at
 from maple_sim.arena.mission import Mission
+from maple_sim.poses import RobotPoses
 
 FloatArray = NDArray[np.float64]
 

@@ -23,10 +23,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.reference_model import LABEL_ANGLES_RAD
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.geometry import Arena
 from maple_sim.arena.mission import Light, Mission
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors import kernels
 from maple_sim.sensors.walls import WallGeometry
 

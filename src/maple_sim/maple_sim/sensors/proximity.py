@@ -15,9 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.reference_model import NUM_PROXIMITY, SENSOR_RING_RADIUS_M
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.geometry import Arena
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors import kernels
 from maple_sim.sensors.walls import WallGeometry
 

@@ -17,8 +17,8 @@ from numpy.typing import NDArray
 
 from maple_controller.randomness import Stream, stream_keys
 from maple_controller.reference_model import RAB_MAX_RANGE_M, RAB_RANGE_OFFSET_CM
-from maple_controller.world_view import RobotPoses
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors import kernels
 
 FloatArray = NDArray[np.float64]

@@ -22,8 +22,8 @@ from maple_controller.reference_model import (
     READINGS_FIELDS,
     SensorReadings,
 )
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import Mission
+from maple_sim.poses import RobotPoses
 from maple_sim.robot_model import noise_scales
 from maple_sim.sensors.ground import ground_readings
 from maple_sim.sensors.light import light_readings, LightGeometry, lights_of

@@ -13,6 +13,7 @@ from maple_controller.ros import conversions, topics
 from maple_controller.ros.matching import once, once_heard
 from maple_controller.ros.shutdown import shut_down, stopped_by_signals
 from maple_sim.arena.mission import load_mission, MissionError
+from maple_sim.ros.conversions import msg_to_poses
 from maple_tracking.objectives import objective_for, ObjectiveError
 from maple_tracking.score_keeper import ScoreKeeper, TrackingError
 
@@ -32,7 +33,7 @@ class TrackingNode(Node):
             tracker, so a tracker starved of CPU may fall many steps behind and must lose none.
 
     Publishers:
-        /tracking/score (std_msgs/Float64, transient local, `topics.SCORE_QOS` keeping the
+        /tracking/score (std_msgs/Float64, transient local, `contract.topics.SCORE_QOS` keeping the
             whole episode): first the score before any step (0 poses scored), as soon as this
             node's poses reader has matched a publisher of poses; then the score after every
             step 1..T. The last one is the final score and stays latched.
@@ -53,12 +54,11 @@ class TrackingNode(Node):
             raise ValueError(f'parameter listeners must be >= 0, got {listeners}')
         self.keeper = ScoreKeeper(objective_for(mission), mission.num_robots,
                                   mission.duration_steps)
-        self._poses_qos = topics.for_whole_episode(topics.TRACKING_POSES.qos,
-                                                   mission.duration_steps)
+        self._poses_qos = topics.TRACKING_POSES.qos_for_whole_episode(mission.duration_steps)
         self._first_score_out = False
         self.score_publisher = self.create_publisher(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
-            topics.for_whole_episode(topics.TRACKING_SCORE.qos, mission.duration_steps))
+            topics.TRACKING_SCORE.qos_for_whole_episode(mission.duration_steps))
         once_heard(self, self.score_publisher, listeners, self._listen)
 
     def _listen(self) -> None:
@@ -78,7 +78,7 @@ class TrackingNode(Node):
         try:
             step = conversions.stamp_to_step(msg.header.stamp, topics.TRACKING_POSES.name)
             missing = len(self.keeper.missing_steps)
-            score = self.keeper.observe(step, conversions.msg_to_poses(msg).position_m[0])
+            score = self.keeper.observe(step, msg_to_poses(msg).position_m[0])
         except (ValueError, TrackingError) as error:
             self.get_logger().error(f'poses not scored: {error}')
             return

@@ -1,9 +1,9 @@
 """Records an episode's contract topics to MCAP from core values, and reads them back.
 
 The batch path has no DDS, but its recordings must be the graph's: every value goes through
-the same conversions the nodes publish with (`maple_controller.ros.conversions`) and is
-serialized to CDR by rclpy, so a recording holds exactly the bytes a node would have sent.
-Messages are logged at their simulated time (step x 0.1 s).
+the same payloads the nodes publish (`maple_controller.contract.payloads`) and is encoded to
+CDR by the contract's schemas (`cdr`), so a recording holds the fields a node would have sent,
+without rclpy. Messages are logged at their simulated time (step x 0.1 s).
 """
 
 from __future__ import annotations
@@ -13,34 +13,31 @@ from pathlib import Path
 from typing import Iterator, Mapping, Sequence
 
 import numpy as np
-from rclpy.serialization import deserialize_message, serialize_message
 
+from maple_controller.contract import payloads, topics, world_payloads
+from maple_controller.contract.markers import ArenaMarker
+from maple_controller.contract.payloads import Payload
+from maple_controller.contract.schemas import message_definition, qos_to_yaml
 from maple_controller.reference_model import SensorReadings, WheelCommand
-from maple_controller.ros import conversions, topics
-from maple_controller.world_view import ArenaMarker, RobotPoses
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.render import EpisodeTrace
 from maple_design.episodes.spec import EpisodeSpec
+from maple_design.recording import cdr
 from maple_design.recording.mcap_file import ChannelSpec, RecordingWriter
 from maple_design.recording.mcap_reading import read_recording, Recording
 from maple_design.recording.render import recorded_trace
-from maple_design.ros.message_definitions import message_definition, qos_to_yaml, type_name_of
 from maple_sim.arena.markers import arena_markers
+from maple_sim.poses import RobotPoses
 
 
 def contract_channels(num_robots: int) -> list[ChannelSpec]:
     """Return the channel of every topic of the contract for a swarm of `num_robots`."""
     return [
-        ChannelSpec(topic=name, type_name=type_name_of(topic.msg_type),
-                    definition=message_definition(type_name_of(topic.msg_type)),
+        ChannelSpec(topic=name, type_name=topic.type_name,
+                    definition=message_definition(topic.type_name),
                     qos_yaml=qos_to_yaml(topic.qos))
         for name, topic in topics.all_topics(num_robots)
     ]
-
-
-def _time_ns(step: int) -> int:
-    stamp = conversions.step_to_stamp(step)
-    return stamp.sec * 10**9 + stamp.nanosec
 
 
 class EpisodeRecorder:
@@ -54,37 +51,41 @@ class EpisodeRecorder:
                  metadata: Mapping[str, str] | None = None) -> None:
         """Create the file and record the arena markers at time 0."""
         self._num_robots = num_robots
-        self._writer = RecordingWriter(path, contract_channels(num_robots), metadata)
-        self._write(topics.ARENA_MARKERS.name, conversions.markers_to_msg(markers), 0)
+        channels = contract_channels(num_robots)
+        self._writer = RecordingWriter(path, channels, metadata)
+        encoders = {channel.type_name: cdr.encoder(channel.type_name) for channel in channels}
+        self._encoders = {channel.topic: encoders[channel.type_name] for channel in channels}
+        self._write(topics.ARENA_MARKERS.name, world_payloads.markers_to_payload(markers), 0)
 
     @property
     def path(self) -> Path:
         """The final name of the file."""
         return self._writer.path
 
-    def _write(self, topic: str, msg: object, step: int) -> None:
-        time_ns = _time_ns(step)
-        self._writer.write(topic, serialize_message(msg), time_ns, time_ns)
+    def _write(self, topic: str, payload: Payload, step: int) -> None:
+        time_ns = payloads.step_to_time_ns(step)
+        self._writer.write(topic, self._encoders[topic](payload), time_ns, time_ns)
 
     def record_sensing(self, step: int, readings: SensorReadings, episode: int) -> None:
         """Record /clock and what every robot of `episode` senses at `step`."""
-        self._write(topics.CLOCK.name, conversions.step_to_clock(step), step)
+        self._write(topics.CLOCK.name, payloads.step_to_clock(step), step)
         for robot in range(self._num_robots):
             namespace = topics.robot_namespace(robot)
-            sensed = conversions.readings_to_msgs(readings, episode, robot, step)
+            sensed = payloads.readings_to_payloads(readings, episode, robot, step)
             for topic in topics.ROBOT_SENSOR_TOPICS:
                 self._write(topic.in_namespace(namespace), getattr(sensed, topic.name), step)
 
     def record_commands(self, step: int, command: WheelCommand, episode: int) -> None:
         """Record every robot's wheel command answering the readings of `step`."""
-        for robot, msg in enumerate(conversions.wheel_command_to_msgs(command, episode, step)):
-            self._write(topics.CMD_VEL.in_namespace(topics.robot_namespace(robot)), msg, step)
+        commands = payloads.wheel_command_to_payloads(command, episode, step)
+        for robot, payload in enumerate(commands):
+            self._write(topics.CMD_VEL.in_namespace(topics.robot_namespace(robot)), payload, step)
 
     def record_tracking(self, step: int, poses: RobotPoses, episode: int, score: float) -> None:
         """Record the overhead camera's poses and the score so far at `step`."""
-        self._write(topics.TRACKING_POSES.name, conversions.poses_to_msg(poses, episode, step),
-                    step)
-        self._write(topics.TRACKING_SCORE.name, conversions.score_to_msg(score), step)
+        self._write(topics.TRACKING_POSES.name, world_payloads.poses_to_payload(
+            poses.position_m[episode], poses.yaw_rad[episode], step), step)
+        self._write(topics.TRACKING_SCORE.name, world_payloads.score_to_payload(score), step)
 
     def close(self) -> None:
         """Finish the file (summary, index) and give it its final name."""
@@ -141,26 +142,25 @@ class BatchRecorder:
 
 @dataclass(frozen=True)
 class RecordedMessage:
-    """One message of a recording, deserialized into its rclpy class."""
+    """One message of a recording, decoded into its payload (every field)."""
 
     topic: str
     log_time_ns: int
-    msg: object
+    payload: Payload
 
 
 def read_messages(path: Path | Recording,
                   only: frozenset[str] | None = None) -> Iterator[RecordedMessage]:
     """Yield every readable message of a recording (of the `only` topics) in log-time order."""
     recording = path if isinstance(path, Recording) else read_recording(path)
-    classes = {topic.msg_type.__name__: topic.msg_type
-               for topic in (*topics.ROBOT_TOPICS, *topics.GLOBAL_TOPICS)}
-    types = {channel.topic: classes[channel.type_name.split('/')[-1]]
-             for channel in recording.channels}
+    decoders = {type_name: cdr.decoder(type_name)
+                for type_name in {channel.type_name for channel in recording.channels}}
+    types = {channel.topic: channel.type_name for channel in recording.channels}
     for message in recording.messages:
         if only is not None and message.topic not in only:
             continue
         yield RecordedMessage(message.topic, message.log_time_ns,
-                              deserialize_message(message.data, types[message.topic]))
+                              decoders[types[message.topic]](message.data))
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,12 +186,12 @@ def read_tracking(path: Path | Recording) -> RecordedTracking:
     wanted = frozenset((topics.TRACKING_POSES.name, topics.TRACKING_SCORE.name))
     for record in read_messages(path, wanted):
         if record.topic == topics.TRACKING_POSES.name:
-            poses = conversions.msg_to_poses(record.msg)
-            steps.append(conversions.stamp_to_step(record.msg.header.stamp))
-            positions.append(poses.position_m[0])
-            yaws.append(poses.yaw_rad[0])
+            position_m, yaw_rad = world_payloads.payload_to_poses(record.payload)
+            steps.append(payloads.stamp_to_step(**record.payload['header']['stamp']))
+            positions.append(position_m[0])
+            yaws.append(yaw_rad[0])
         elif record.topic == topics.TRACKING_SCORE.name:
-            scores.append(conversions.msg_to_score(record.msg))
+            scores.append(world_payloads.payload_to_score(record.payload))
     return RecordedTracking(steps=np.array(steps, dtype=np.int64), position_m=np.array(positions),
                             yaw_rad=np.array(yaws), scores=np.array(scores))
 

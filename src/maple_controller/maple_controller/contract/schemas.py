@@ -1,17 +1,19 @@
-"""Message type names, `ros2msg` definitions and QoS text, as rosbag2 records them in MCAP.
+"""The `ros2msg` schema of every message type of the contract, as rosbag2 records it in MCAP.
 
-A definition is the type's installed `.msg` text followed by each type it depends on (depth
-first, each once), every one after a line of 80 '=' and `MSG: pkg/msg/Type`.
+The `.msg` texts the contract's types use are shipped in `msg/<package>/<Type>.msg` (copies of
+the Jazzy common_interfaces texts, checked equal to the installed ones by a test), so that the
+recorder and replay encode and decode CDR without ROS installed, and a change of message types
+changes them in this one place. A definition is the type's `.msg` text followed by each type
+it depends on (depth first, each once), every one after a line of 80 '=' and
+`MSG: pkg/msg/Type`.
 """
 
 from __future__ import annotations
 
-import functools
-from pathlib import Path
+from importlib import resources
 import re
 
-from ament_index_python.packages import get_package_share_directory
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from maple_controller.contract.topics import Qos
 
 SEPARATOR = '=' * 80
 PRIMITIVES = frozenset({
@@ -22,17 +24,17 @@ _FIELD = re.compile(r'^\s*([A-Za-z][\w/]*)(?:<=\d+)?(?:\[[^\]]*\])?\s+\w+')
 _INFINITE = '{sec: 9223372036, nsec: 854775807}'
 
 
-def type_name_of(msg_type: type) -> str:
-    """Return 'pkg/msg/Type' for a generated message class."""
-    package = msg_type.__module__.split('.')[0]
-    return f'{package}/msg/{msg_type.__name__}'
-
-
-@functools.lru_cache(maxsize=None)
 def message_text(type_name: str) -> str:
-    """Return the installed `.msg` text of 'pkg/msg/Type'."""
+    """Return the `.msg` text of 'pkg/msg/Type'.
+
+    Raises:
+        KeyError: when the contract ships no such type.
+    """
     package, _, name = type_name.split('/')
-    return (Path(get_package_share_directory(package)) / 'msg' / f'{name}.msg').read_text()
+    path = resources.files('maple_controller.contract').joinpath('msg', package, f'{name}.msg')
+    if not path.is_file():
+        raise KeyError(f'{type_name} is not a message type of the contract')
+    return path.read_text()
 
 
 def field_types(type_name: str) -> list[str]:
@@ -67,19 +69,12 @@ def message_definition(type_name: str) -> str:
     return '\n'.join(parts) + '\n'
 
 
-def qos_to_yaml(qos: QoSProfile) -> str:
+def qos_to_yaml(qos: Qos) -> str:
     """Return `qos` as rosbag2 (Jazzy) writes `offered_qos_profiles`: a YAML list of one."""
-    names = {
-        'history': {HistoryPolicy.KEEP_LAST: 'keep_last', HistoryPolicy.KEEP_ALL: 'keep_all'},
-        'reliability': {ReliabilityPolicy.RELIABLE: 'reliable',
-                        ReliabilityPolicy.BEST_EFFORT: 'best_effort'},
-        'durability': {DurabilityPolicy.VOLATILE: 'volatile',
-                       DurabilityPolicy.TRANSIENT_LOCAL: 'transient_local'},
-    }
-    return (f'- history: {names["history"][qos.history]}\n'
+    return (f'- history: keep_last\n'
             f'  depth: {qos.depth}\n'
-            f'  reliability: {names["reliability"][qos.reliability]}\n'
-            f'  durability: {names["durability"][qos.durability]}\n'
+            f'  reliability: {"reliable" if qos.reliable else "best_effort"}\n'
+            f'  durability: {"transient_local" if qos.transient_local else "volatile"}\n'
             f'  deadline: {_INFINITE}\n'
             f'  lifespan: {_INFINITE}\n'
             '  liveliness: automatic\n'
