@@ -42,12 +42,12 @@ import time
 import numpy as np
 
 from maple_controller.reference_model import CONTROL_PERIOD_S, MAX_WHEEL_SPEED_M_S, WheelCommand
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission, Mission
 from maple_sim.physics.batch import SpaceBatch
 from maple_sim.physics.epuck import body_velocity
 from maple_sim.physics.space import DEFAULT_SUBSTEPS, EpisodeSpace
 from maple_sim.placement import initial_poses
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors.noise import seed_array
 from maple_sim.sensors.suite import BatchSensing
 from maple_sim.simulation import BatchSimulation
