@@ -13,7 +13,6 @@ import subprocess
 
 import numpy as np
 import pytest
-from rclpy.time import Time
 
 from maple_controller import randomness
 from maple_controller.randomness import Stream
@@ -38,8 +37,9 @@ EVOSTICK = ('--nn-config --ninputs 24 --noutputs 2 --weights '
 
 def pose_log_lags_ns(recording: Path) -> list[int]:
     """Each recorded pose's stamp minus its log time (the recorder's simulated clock)."""
-    return [Time(**record.payload['header']['stamp']).nanoseconds - record.log_time_ns
-            for record in read_messages(recording, frozenset({topics.TRACKING_POSES.name}))]
+    stamps = [(record.payload['header']['stamp'], record.log_time_ns) for record in
+              read_messages(recording, frozenset({topics.TRACKING_POSES.name}))]
+    return [stamp['sec'] * 10**9 + stamp['nanosec'] - log_time_ns for stamp, log_time_ns in stamps]
 
 
 def episode(mission: Path, software: str, record: Path, *extra: str) -> dict:

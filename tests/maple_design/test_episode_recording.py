@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from maple_controller.contract import topics
-from maple_controller.contract.schemas import message_definition, qos_to_yaml
 from maple_design.recording.episode_recording import (
     contract_channels,
     EpisodeRecorder,
@@ -80,18 +79,17 @@ def test_every_message_is_logged_at_its_simulated_time(recording):
             assert record.log_time_ns == stamp['sec'] * 10**9 + stamp['nanosec']
 
 
-def test_a_definition_lists_each_dependency_once_after_a_separator():
-    definition = message_definition('sensor_msgs/msg/PointCloud2')
-    headers = [line for line in definition.splitlines() if line.startswith('MSG: ')]
-    assert headers == ['MSG: std_msgs/msg/Header', 'MSG: builtin_interfaces/msg/Time',
-                       'MSG: sensor_msgs/msg/PointField']
-    assert definition.count('=' * 80 + '\nMSG: ') == 3
-
-
-def test_qos_text_is_yaml_rosbag2_reads():
-    import yaml
-    profile = yaml.safe_load(qos_to_yaml(topics.STREAM_QOS))[0]
-    assert profile['history'] == 'keep_last' and profile['depth'] == 10
+def test_the_same_episode_records_to_the_same_bytes(tmp_path):
+    step = synthetic_contract_step(seed=3, num_robots=ROBOTS, step=2)
+    files = []
+    for name in ('a.mcap', 'b.mcap'):
+        recorder = EpisodeRecorder(tmp_path / name, ROBOTS, step.markers)
+        recorder.record_sensing(step.step, step.readings, 0)
+        recorder.record_commands(step.step, step.command, 0)
+        recorder.record_tracking(step.step, step.poses, 0, step.score)
+        recorder.close()
+        files.append((tmp_path / name).read_bytes())
+    assert files[0] == files[1]
 
 
 def test_an_unfinished_recording_keeps_its_partial_name(tmp_path):

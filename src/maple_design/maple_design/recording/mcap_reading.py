@@ -1,7 +1,10 @@
-"""Reads an MCAP recording back as raw messages with their channels, for replay and checks.
+"""Reads an MCAP recording back as raw messages with their channels: the one reading path.
+
+Replay, `--info`, `--render`, `episode_recording.read_messages` and the tests all go through
+`read_recording`.
 
 Pure (the mcap library only): what a topic is and when each message was logged; turning the
-bytes back into ROS messages is the ROS adapter's job. The file is read front to back, record
+bytes back into payloads is `cdr`'s job. The file is read front to back, record
 by record, so an unfinished (`.partial`), truncated or corrupted recording still gives every
 message before the damage, together with a line saying what is wrong.
 """
@@ -12,7 +15,7 @@ from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import struct
-from typing import BinaryIO, Iterator, Mapping
+from typing import BinaryIO, Mapping
 
 from mcap.exceptions import EndOfFile, McapError
 from mcap.records import Channel, Footer, Header, Message, Metadata, Schema
@@ -185,20 +188,6 @@ def read_recording(path: Path) -> Recording:
     messages = sorted(scan.messages, key=lambda message: message.log_time_ns)
     return Recording(path, scan.profile, tuple(scan.channels[key] for key in sorted(
         scan.channels)), tuple(messages), scan.metadata, _damage(scan, failure))
-
-
-def read_channels(path: Path) -> list[RecordedChannel]:
-    """Return every channel of the recording at `path`, in channel-id order.
-
-    Raises:
-        RecordingError: if the file is missing, not MCAP, or not a ros2msg/cdr recording.
-    """
-    return list(read_recording(path).channels)
-
-
-def read_raw_messages(path: Path) -> Iterator[RawMessage]:
-    """Yield every readable message of the recording in log-time order."""
-    yield from read_recording(path).messages
 
 
 def replay_offsets_s(log_times_ns: list[int], rate: float) -> list[float]:
