@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import array
 import functools
+from types import MappingProxyType
 from typing import Any, Mapping, Sequence
 
 from builtin_interfaces.msg import Time
@@ -26,19 +27,25 @@ from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.ros.topics import message_class, PROXIMITY
 
 
-@functools.lru_cache(maxsize=None)
 def _field_class(field_type: str) -> type | None:
     """Return the message class of a field type ('std_msgs/Header', 'sequence<pkg/T, 5>')."""
     base = field_type.removeprefix('sequence<').split(',')[0].removesuffix('>')
     return message_class(base) if '/' in base else None
 
 
+@functools.lru_cache(maxsize=None)
+def _layout(msg_type: type) -> Mapping[str, type | None]:
+    """Return each field of `msg_type` with its message class (None for primitives)."""
+    return MappingProxyType({name: _field_class(kind) for name, kind
+                             in msg_type.get_fields_and_field_types().items()})
+
+
 def payload_to_msg(payload: Mapping[str, Any], msg_type: type) -> Any:
     """Return the `msg_type` message of a payload (fields it leaves out keep their defaults)."""
-    field_types = msg_type.get_fields_and_field_types()
+    layout = _layout(msg_type)
     values = {}
     for name, value in payload.items():
-        nested = _field_class(field_types[name])
+        nested = layout[name]
         if nested is None:
             values[name] = value
         elif isinstance(value, list):
@@ -48,19 +55,18 @@ def payload_to_msg(payload: Mapping[str, Any], msg_type: type) -> Any:
     return msg_type(**values)
 
 
-def _plain(value: Any) -> Any:
-    if hasattr(value, 'get_fields_and_field_types'):
-        return msg_to_payload(value)
-    if isinstance(value, list):
-        return [_plain(item) for item in value]
-    if isinstance(value, array.array):
-        return value.tobytes() if value.typecode == 'B' else value.tolist()
-    return value
-
-
 def msg_to_payload(msg: Any) -> dict[str, Any]:
     """Return the payload of an rclpy message: every field, nested messages as dicts."""
-    return {name: _plain(getattr(msg, name)) for name in msg.get_fields_and_field_types()}
+    payload = {}
+    for name, nested in _layout(type(msg)).items():
+        value = getattr(msg, name)
+        if nested is not None:
+            value = ([msg_to_payload(item) for item in value] if isinstance(value, list)
+                     else msg_to_payload(value))
+        elif isinstance(value, array.array):
+            value = value.tobytes() if value.typecode == 'B' else value.tolist()
+        payload[name] = value
+    return payload
 
 
 # --- time ------------------------------------------------------------------------------------
