@@ -10,6 +10,7 @@ it depends on (depth first, each once), every one after a line of 80 '=' and
 
 from __future__ import annotations
 
+import functools
 from importlib import resources
 import re
 
@@ -24,6 +25,7 @@ _FIELD = re.compile(r'^\s*([A-Za-z][\w/]*)(?:<=\d+)?(?:\[[^\]]*\])?\s+\w+')
 _INFINITE = '{sec: 9223372036, nsec: 854775807}'
 
 
+@functools.lru_cache(maxsize=None)
 def message_text(type_name: str) -> str:
     """Return the `.msg` text of 'pkg/msg/Type'.
 
@@ -52,6 +54,7 @@ def field_types(type_name: str) -> list[str]:
     return found
 
 
+@functools.lru_cache(maxsize=None)
 def message_definition(type_name: str) -> str:
     """Return the full `ros2msg` definition of `type_name`, dependencies included."""
     seen: set[str] = {type_name}

@@ -7,6 +7,7 @@ buffer held). Decoding gives payloads as `maple_controller.contract.payloads` re
 
 from __future__ import annotations
 
+import functools
 from typing import Any, Callable
 
 from mcap.records import Schema
@@ -20,6 +21,7 @@ Encoder = Callable[[Payload], bytes]
 Decoder = Callable[[bytes], Payload]
 
 
+@functools.lru_cache(maxsize=None)
 def encoder(type_name: str) -> Encoder:
     """Return the CDR encoder of payloads of 'pkg/msg/Type' (fields left out are defaults)."""
     return serialize_dynamic(type_name, message_definition(type_name))[type_name]
@@ -33,6 +35,7 @@ def _payload(value: Any) -> Any:
     return value
 
 
+@functools.lru_cache(maxsize=None)
 def decoder(type_name: str) -> Decoder:
     """Return the decoder of CDR messages of 'pkg/msg/Type' into payloads (every field)."""
     schema = Schema(id=0, name=type_name, encoding='ros2msg',
