@@ -32,6 +32,7 @@ from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE, run_episodes
 from maple_design.episodes.render import check_render_path, EpisodeRenderer, RenderError
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
 from maple_design.episodes.summary import ScoreSummary
+from maple_design.recording.episode_recording import recording_name
 from maple_sim.arena.mission import MissionError
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from maple_tracking.objectives import objective_for, ObjectiveError
@@ -100,7 +101,6 @@ def render_first_episode(specs: list[EpisodeSpec], path: Path) -> None:
 def run_graph_episodes(specs: list[EpisodeSpec], args: argparse.Namespace,
                        progress: Callable[[int], None]) -> list[EpisodeResult]:
     """Run each episode as its own ROS 2 graph, `--jobs` graphs at a time."""
-    from maple_design.recording.episode_recording import recording_name  # noqa: PLC0415
     from maple_design.ros.graph_runner import GraphError, run_graph_episode  # noqa: PLC0415
 
     def one(spec: EpisodeSpec) -> EpisodeResult:

@@ -31,6 +31,7 @@ from maple_design.race.candidates import Candidate, Task
 from maple_design.race.iterated_race import check_race_budget, iterated_race, IterationRecord
 from maple_design.race.parameter_file import parse_parameters
 from maple_design.race.settings import Settings
+from maple_design.recording.episode_recording import recording_name
 
 POST_EVALUATION_FIRST_SEED = 2**31
 """Post-evaluation seeds are 2**31, 2**31 + 1, ...: outside irace's task seeds (1..2**31 - 1),
@@ -228,7 +229,6 @@ def post_evaluate(run: DesignRun, software: ControlSoftware, count: int) -> list
 def recorded_post_evaluation(config: RunConfig, software: ControlSoftware, folder: Path,
                              pool: Backend) -> list[Path]:
     """Record the first `config.record_count` post-evaluation episodes to MCAP in `folder`."""
-    from maple_design.recording.episode_recording import recording_name  # noqa: PLC0415
     specs = [EpisodeSpec(config.mission, task.seed, format_software(software), config.profile)
              for task in post_evaluation_tasks(min(config.record_count, config.post_eval))]
     if not specs:

@@ -14,6 +14,7 @@ from pathlib import Path
 from maple_controller.allocator import keep_freed_memory
 from maple_design.episodes.batch_runner import run_batch
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
+from maple_design.recording.episode_recording import BatchRecorder
 
 DEFAULT_BATCH_SIZE = 64
 """Episodes a worker steps together at most. A batch's step has a fixed cost (a few hundred numpy
@@ -40,7 +41,6 @@ def _run_indexed(specs: list[EpisodeSpec], indices: list[int],
                  record_dir: Path | None) -> list[tuple[int, EpisodeResult]]:
     observer = None
     if record_dir is not None:
-        from maple_design.recording.episode_recording import BatchRecorder  # noqa: PLC0415
         observer = BatchRecorder(record_dir, specs)
     return list(zip(indices, run_batch(specs, observer), strict=True))
 
