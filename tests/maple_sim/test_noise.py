@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from maple_controller.randomness import (
-    bits_from_keys,
     random_bits,
     SeedError,
     standard_normal,
@@ -20,11 +19,11 @@ from maple_controller.randomness import (
     stream_keys,
     uniform,
 )
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors.noise import NoiseKeys, seed_array
 from maple_sim.sensors.suite import sense
-from support.draws import uniform_from_keys
+from support.draws import bits_from_keys, uniform_from_keys
 
 SEEDS = np.array([3, 11], dtype=np.uint64)
 FIELDS = {Stream.PROXIMITY_NOISE: 'proximity', Stream.LIGHT_NOISE: 'light',

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from maple_controller.randomness import Stream, stream_keys, uniform
-from maple_controller.world_view import RobotPoses
 from maple_sim.arena.mission import load_mission
 from maple_sim.placement import initial_poses
+from maple_sim.poses import RobotPoses
 from maple_sim.sensors.range_and_bearing import RAB_LOSS_PROBABILITY, rab_readings
 from maple_sim.sensors.suite import sense
 from oracles import sensors

@@ -202,24 +202,6 @@ def stream_keys(seed: ArrayLike, streams: ArrayLike, robot: ArrayLike) -> NDArra
         return mix(state ^ (robots * KEY_ROBOT))
 
 
-def bits_from_keys(keys: NDArray[np.uint64], step: ArrayLike, draw: ArrayLike = 0
-                   ) -> NDArray[np.uint64]:
-    """Return `random_bits` from `stream_keys` output, finishing the last two rounds.
-
-    Args:
-        keys: uint64 keys from `stream_keys`.
-        step: control step(s), non-negative integers.
-        draw: draw index(es), non-negative integers.
-
-    Returns:
-        uint64 array shaped like the broadcast of keys, step and draw, equal bit for bit to
-        `random_bits(seed, stream, robot, step, draw)` for the keys' (seed, stream, robot).
-    """
-    steps, draws = _counter('step', step), _counter('draw', draw)
-    with np.errstate(over='ignore'):
-        return draw_round(step_round(np.asarray(keys, dtype=np.uint64), steps), draws)
-
-
 def step_keys(keys: NDArray[np.uint64], step: ArrayLike) -> NDArray[np.uint64]:
     """Return the hash state fixed by (seed, stream, robot, step): the third round of four.
 

@@ -202,7 +202,7 @@ class ScoreListener:
         self._subscription = self.node.create_subscription(
             topics.TRACKING_SCORE.msg_type, topics.TRACKING_SCORE.name,
             lambda msg: self.scores.append(msg.data),
-            topics.for_whole_episode(topics.TRACKING_SCORE.qos, duration_steps))
+            topics.TRACKING_SCORE.qos_for_whole_episode(duration_steps))
         self.executor = SingleThreadedExecutor(context=self._context)
         self.executor.add_node(self.node)
 
