@@ -349,10 +349,10 @@ def region_contains(shape: Region, x: float, y: float) -> bool:
 
 def floor_level(floor: Floor, x: float, y: float) -> int:
     """Return the grayscale level (0, 127, 255) of the floor at (x, y), regions in order."""
-    level = int(floor.default_color)
+    level = int(floor.default_colour)
     for region in floor.regions:
         if region_contains(region.shape, x, y):
-            level = int(region.color)
+            level = int(region.colour)
     return level
 
 

@@ -1,6 +1,6 @@
 """The floor: its colours as data and the single floor-colour query of the suite.
 
-The ground sensor and every objective ask `floor_color_at`, so what a robot senses and what
+The ground sensor and every objective ask `floor_colour_at`, so what a robot senses and what
 the tracker scores can never disagree (the fix for the reference's duplicated
 `GetFloorColor` / `PostStep` geometry; STYLE.md, "One floor/geometry query").
 """
@@ -24,7 +24,7 @@ GRAYSCALE_LEVELS = 255.0
 
 
 @enum.unique
-class FloorColor(enum.IntEnum):
+class FloorColour(enum.IntEnum):
     """The floor colours of RM1.1, valued by their 8-bit grayscale level (facts section e).
 
     GRAY is ARGoS's GRAY50, (127, 127, 127), so the ground sensor reads 127/255 = 0.498.
@@ -46,11 +46,11 @@ class FloorRegion:
 
     Attributes:
         shape: where the patch is, arena frame.
-        color: its colour.
+        colour: its colour.
     """
 
     shape: Region
-    color: FloorColor
+    colour: FloorColour
 
 
 @dataclass(frozen=True)
@@ -58,23 +58,23 @@ class Floor:
     """The arena floor: a default colour with regions painted over it in order.
 
     Attributes:
-        default_color: colour where no region lies.
+        default_colour: colour where no region lies.
         regions: painted patches; a later region is drawn over an earlier one.
     """
 
-    default_color: FloorColor
+    default_colour: FloorColour
     regions: tuple[FloorRegion, ...]
 
-    def color_at(self, points: ArrayLike) -> NDArray[np.uint8]:
-        """Return the colour under each point (see `floor_color_at`)."""
+    def colour_at(self, points: ArrayLike) -> NDArray[np.uint8]:
+        """Return the colour under each point (see `floor_colour_at`)."""
         array = np.asarray(points, dtype=np.float64)
-        colors = np.full(array.shape[:-1], int(self.default_color), dtype=np.uint8)
+        colours = np.full(array.shape[:-1], int(self.default_colour), dtype=np.uint8)
         for region in self.regions:
-            colors[region.shape.contains(array)] = int(region.color)
-        return colors
+            colours[region.shape.contains(array)] = int(region.colour)
+        return colours
 
 
-def floor_color_at(points: ArrayLike, mission: Mission) -> NDArray[np.uint8]:
+def floor_colour_at(points: ArrayLike, mission: Mission) -> NDArray[np.uint8]:
     """Return the floor colour under each point of the mission's arena.
 
     Args:
@@ -82,9 +82,9 @@ def floor_color_at(points: ArrayLike, mission: Mission) -> NDArray[np.uint8]:
         mission: the mission whose floor is asked.
 
     Returns:
-        (...) uint8 `FloorColor` values (grayscale levels 0, 127 or 255).
+        (...) uint8 `FloorColour` values (grayscale levels 0, 127 or 255).
     """
-    return mission.floor.color_at(points)
+    return mission.floor.colour_at(points)
 
 
 def floor_grayscale_at(points: ArrayLike, mission: Mission) -> NDArray[np.float64]:
@@ -97,4 +97,4 @@ def floor_grayscale_at(points: ArrayLike, mission: Mission) -> NDArray[np.float6
     Returns:
         (...) float64 in [0, 1].
     """
-    return floor_color_at(points, mission) / GRAYSCALE_LEVELS
+    return floor_colour_at(points, mission) / GRAYSCALE_LEVELS

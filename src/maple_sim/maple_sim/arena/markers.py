@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from maple_controller.contract.markers import ArenaMarker, MarkerShape
-from maple_sim.arena.floor import FloorColor
+from maple_sim.arena.floor import FloorColour
 from maple_sim.arena.geometry import Disc, HalfPlane, Polygon, Region
 from maple_sim.arena.mission import Mission
 
@@ -37,18 +37,18 @@ def wall_markers(mission: Mission) -> tuple[ArenaMarker, ...]:
         for index, box in enumerate(mission.arena.wall_boxes()))
 
 
-def _rgba(color: FloorColor) -> tuple[float, float, float, float]:
-    level = color.grayscale
+def _rgba(colour: FloorColour) -> tuple[float, float, float, float]:
+    level = colour.grayscale
     return (level, level, level, 1.0)
 
 
 def floor_markers(mission: Mission) -> tuple[ArenaMarker, ...]:
     """Return the floor: the default colour over the whole arena, then each region."""
     floor = Polygon(tuple(map(tuple, mission.arena.inner_boundary.vertices_m())))
-    markers = [_polygon_marker(0, floor.vertex_array(), 0.0, _rgba(mission.floor.default_color))]
+    markers = [_polygon_marker(0, floor.vertex_array(), 0.0, _rgba(mission.floor.default_colour))]
     for index, region in enumerate(mission.floor.regions, start=1):
         markers.append(_region_marker(index, region.shape, index * FLOOR_LAYER_M,
-                                      _rgba(region.color), floor))
+                                      _rgba(region.colour), floor))
     return tuple(markers)
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from maple_controller.reference_model import CONTROL_PERIOD_S
 from maple_controller.user_input import InputError, read_text_file
-from maple_sim.arena.floor import Floor, FloorColor, FloorRegion
+from maple_sim.arena.floor import Floor, FloorColour, FloorRegion
 from maple_sim.arena.geometry import Arena, Disc, GeometryError, HalfPlane, Polygon, Region
 from maple_sim.arena.mission_yaml import Field, MissionError, parse_yaml
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
@@ -43,7 +43,7 @@ below it keeps the rejection scheme of `maple_sim.placement` short."""
 _DURATION_TOLERANCE = 1e-9  # relative slack when checking a whole number of control steps
 _SHAPE_NAMES = ('disc', 'half_plane', 'polygon')
 _SHAPE_KEYS = ('center', 'radius', 'point', 'normal', 'vertices')
-_COLOR_NAMES = tuple(color.name.lower() for color in FloorColor)
+_COLOUR_NAMES = tuple(colour.name.lower() for colour in FloorColour)
 
 ObjectiveParam = float | Region | tuple[Region, ...]
 """An objective parameter: a number, a region, or a list of regions."""
@@ -208,14 +208,14 @@ def _read_arena(field: Field) -> Arena:
 
 def _read_floor(field: Field, arena: Arena) -> Floor:
     entries = field.mapping(('default', 'regions'))
-    default = FloorColor[entries['default'].choice(_COLOR_NAMES).upper()]
+    default = FloorColour[entries['default'].choice(_COLOUR_NAMES).upper()]
     regions = []
     for item in entries['regions'].sequence():
         shape, region_fields = _read_region(item, arena, extra=('color',))
         if 'color' not in region_fields:
             raise item.child('color', None).error('missing (required)')
-        color = FloorColor[region_fields['color'].choice(_COLOR_NAMES).upper()]
-        regions.append(FloorRegion(shape, color))
+        colour = FloorColour[region_fields['color'].choice(_COLOUR_NAMES).upper()]
+        regions.append(FloorRegion(shape, colour))
     return Floor(default, tuple(regions))
 
 
