@@ -13,7 +13,7 @@ graph in lockstep, measured from outside by a listener on the episode's ROS_DOMA
 - with the recorder (1 process): the MCAP's size and the recorder's cost on speed.
 
 The script runs itself inside a network namespace with only loopback when it may (root),
-so DDS never leaves the machine; ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST in any case.
+so DDS never leaves the machine; its sockets are bound to loopback in any case (dds_scope).
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from maple_controller.ros import conversions, topics
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.process_pool import run_episodes
 from maple_design.episodes.spec import EpisodeSpec
+from maple_design.ros.dds_scope import host_only_environment
 from maple_design.ros.graph_runner import (
     free_domain_id,
     GraphProcesses,
@@ -196,7 +197,7 @@ def main() -> int:
     """Measure every layout, then print the table."""
     in_loopback_namespace()
     args = parse_arguments()
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.update(host_only_environment(os.environ))
     with tempfile.TemporaryDirectory() as scratch:
         mission = mission_file(Path(scratch), args.duration_s)
         spec = EpisodeSpec(str(mission), 1, SOFTWARE, 'automode')

@@ -22,8 +22,12 @@ export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 COLCON_CURRENT_PREFIX="$_maple_build_dir/install" source "$_maple_build_dir/install/local_setup.sh"
 export PATH="$_maple_ws/bin:$PATH"
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
-# Every process the project starts keeps DDS discovery on this host.
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# Every process the project starts keeps DDS on this host: the Fast DDS profile binds every DDS
+# socket to 127.0.0.1, and rmw_fastrtps applies it unchanged only with the range SYSTEM_DEFAULT
+# (LOCALHOST would add a UDP transport bound to every interface; see maple_design/ros/dds_scope.py).
+export FASTRTPS_DEFAULT_PROFILES_FILE="$_maple_ws/fastdds-loopback.xml"
+export FASTDDS_DEFAULT_PROFILES_FILE="$_maple_ws/fastdds-loopback.xml"
+export ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT
 # numpy's AVX-512 float64 kernels (sin, cos, exp, log...) differ from glibc by a few ULP
 # (numpy#23523), and an episode turns that into other scores: every process the project
 # starts uses the kernels of an AVX2 machine, so that results and tests/maple_sim's golden

@@ -7,6 +7,8 @@ import itertools
 import os
 import subprocess
 
+from maple_design.ros.dds_scope import host_only_environment
+
 _DOMAIN_IDS = itertools.count(int(os.getpid()) % 50)
 
 
@@ -36,8 +38,7 @@ def in_loopback_namespace(command: list[str]) -> list[str]:
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     """Return the environment for a test's ROS processes, on a fresh ROS_DOMAIN_ID."""
-    environment = dict(os.environ)
-    environment['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    environment = host_only_environment(os.environ)
     environment['ROS_DOMAIN_ID'] = str(next_domain_id() if domain_id is None else domain_id)
     return environment
 

@@ -2,7 +2,8 @@
 
 Checks that DDS is kept on this host, that every package of the suite is in the ament index
 with its executables, and sends one step of every topic of the contract, for a whole swarm,
-through DDS and back, comparing what arrives with what was sent bit for bit.
+through DDS and back, comparing what arrives with what was sent bit for bit; then that every
+DDS socket of this process is bound to loopback.
 """
 
 from __future__ import annotations
@@ -23,6 +24,12 @@ from maple_design.ros.contract_loopback import (
     differences,
     synthetic_contract_step,
 )
+from maple_design.ros.dds_scope import (
+    host_only_environment,
+    is_loopback,
+    loopback_profile,
+    udp_sockets,
+)
 
 SUITE_PACKAGES = ('maple_controller', 'maple_sim', 'maple_tracking', 'maple_design')
 
@@ -30,9 +37,14 @@ SUITE_PACKAGES = ('maple_controller', 'maple_sim', 'maple_tracking', 'maple_desi
 def check_environment() -> list[str]:
     """Return the problems of the environment (empty when DDS stays local and all is found)."""
     problems = []
-    if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') != 'LOCALHOST':
-        problems.append('ROS_AUTOMATIC_DISCOVERY_RANGE is not LOCALHOST: DDS discovery could '
-                        'leave this machine (enter the environment with ros2_ws/enter)')
+    if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') != host_only_environment(os.environ).get(
+            'ROS_AUTOMATIC_DISCOVERY_RANGE'):
+        problems.append('ROS_AUTOMATIC_DISCOVERY_RANGE is not LOCALHOST, nor SYSTEM_DEFAULT with '
+                        'the loopback profile: DDS could leave this machine (enter the '
+                        'environment with ros2_ws/enter)')
+    if loopback_profile(os.environ) is None:
+        print('  DDS profile: none, so DDS sockets are bound to every interface '
+              '(ros2_ws/env.sh exports ros2_ws/fastdds-loopback.xml)')
     for package in SUITE_PACKAGES:
         try:
             print(f'  {package}: {get_package_prefix(package)}')
@@ -57,9 +69,18 @@ def loopback(num_robots: int, seed: int, timeout_s: float) -> list[str]:
             if publisher.all_matched():
                 publisher.publish_step(sent)
             executor.spin_once(timeout_sec=0.1)
-        return differences(sent, subscriber.decoded())
+        return differences(sent, subscriber.decoded()) + sockets_off_loopback()
     finally:
         rclpy.try_shutdown()
+
+
+def sockets_off_loopback() -> list[str]:
+    """Return a problem for each UDP socket of this process bound to a non-loopback address."""
+    outside = [f'{address}:{port}' for address, port in udp_sockets(os.getpid())
+               if not is_loopback(address)]
+    if not outside or loopback_profile(os.environ) is None:
+        return []  # without the profile (reported above) every interface is expected
+    return [f'DDS sockets bound beyond loopback: {", ".join(outside)}']
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -31,6 +31,7 @@ from rclpy.executors import SingleThreadedExecutor
 from maple_controller.ros import topics
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
+from maple_design.ros.dds_scope import host_only_environment
 
 DOMAIN_IDS = range(1, 101)
 """Domain ids graph episodes may take (ROS_DOMAIN_ID 0 is left to the user's own graph)."""
@@ -101,7 +102,7 @@ class GraphProcesses:
             raise GraphError('no ros2 command on PATH: run inside the environment '
                              '(ros2_ws/enter)')
         self._ros2, self.log_dir = ros2, log_dir
-        self.env = {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+        self.env = {**host_only_environment(os.environ),
                     'ROS_DOMAIN_ID': str(domain_id), 'RCUTILS_LOGGING_BUFFERED_STREAM': '0'}
         self.processes: dict[str, subprocess.Popen] = {}
         self.hosted: dict[str, range] = {}
