@@ -22,9 +22,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
-  <test_depend>ament_copyright</test_depend>
-  <test_depend>ament_flake8</test_depend>
-  <test_depend>ament_pep257</test_depend>
+  <!-- test/test_linters.py runs ruff (from ros2_ws/requirements.txt): the ament linters are not
+       on PyPI. -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

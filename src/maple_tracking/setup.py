@@ -15,6 +15,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=False,
+    tests_require=['pytest'],
     maintainer='Maple swarm suite developers',
     maintainer_email='maple-swarm@users.noreply.github.com',
     description=(
