@@ -30,3 +30,22 @@ def test_a_folder_written_before_the_sub_step_option_reads_as_the_reference_ten(
     config = read_run_config(folder)
     assert config.substeps == 10
     assert 'substeps' not in config.identity()  # as its journal recorded it
+
+
+def test_the_iterations_and_digits_options_are_recorded_and_named_in_the_identity(tmp_path):
+    config = RunConfig('chocolate', 'aggregation', 1000, 1, iterations=7, digits=4)
+    assert read_run_config(create_run_folder(tmp_path / 'run', config)) == config
+    identity = config.identity()
+    assert identity['iterations'] == '7' and identity['digits'] == '4'
+
+
+def test_a_folder_written_before_the_iterations_and_digits_options_reads_as_the_defaults(
+        tmp_path):
+    folder = tmp_path / 'old'
+    folder.mkdir()
+    written = asdict(RunConfig('maple', 'foraging', 5000, 1))
+    del written['iterations'], written['digits']
+    (folder / 'config.json').write_text(json.dumps(written))
+    config = read_run_config(folder)
+    assert config.iterations is None and config.digits == 2
+    assert 'iterations' not in config.identity() and 'digits' not in config.identity()

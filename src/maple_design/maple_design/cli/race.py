@@ -3,7 +3,7 @@
     ros2 run maple_design race --method maple --mission foraging --budget 5000 --seed 1
         [--jobs N] [--out DIR] [--resume DIR] [--profile automode] [--post-eval 50]
         [--backend local|dask] [--scheduler ADDRESS|local] [--cluster slurm|sge|pbs]
-        [--cluster-config FILE]
+        [--cluster-config FILE] [--iterations N] [--digits N]
 
 Writes a run folder (see `maple_design.design.run_folder`), resumable at any moment with
 `--resume DIR`, and prints the best control software and its post-evaluation.
@@ -65,6 +65,7 @@ from maple_design.methods.evostick import EvolutionError
 from maple_design.methods.methods import MethodError, Optimiser
 from maple_design.race.budget import BudgetError
 from maple_design.race.parameter_file import ParameterFileError
+from maple_design.race.parameter_space import DEFAULT_DIGITS, IRACE_DIGITS, MAX_DIGITS
 from maple_sim.arena.mission import MissionError
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from maple_tracking.objectives import objective_for, ObjectiveError
@@ -104,6 +105,14 @@ def parser() -> argparse.ArgumentParser:
                           f'{DEFAULT_SUBSTEPS})')
     commands.add_argument('--parameters', type=Path,
                           help="an irace parameter file replacing the method's search space")
+    commands.add_argument('--iterations', type=int,
+                          help="irace's nbIterations: race exactly N iterations (default: "
+                          'floor(2 + log2 d) planned, more while the budget lasts); the '
+                          'minimum budget irace computes falls with N')
+    commands.add_argument('--digits', type=int, default=DEFAULT_DIGITS,
+                          help='decimal places of real parameters, unless the parameter file '
+                          f"has a [global] digits line (default {DEFAULT_DIGITS}, as AutoMoDe; "
+                          f"irace's default is {IRACE_DIGITS})")
     commands.add_argument('--backend', default='local', choices=[k.value for k in BackendKind],
                           help='where episodes run: this machine or a Dask cluster')
     commands.add_argument('--scheduler', help='dask: tcp://HOST:PORT, tls://HOST:PORT, or '
@@ -135,15 +144,39 @@ def prepare(args: argparse.Namespace) -> tuple[RunConfig, Path]:
     parameters = None if args.parameters is None else str(args.parameters.resolve())
     config = RunConfig(args.method, args.mission, args.budget, check_seed(args.seed),
                        args.profile, args.post_eval, args.record_count, parameters,
-                       args.substeps)
+                       args.substeps, args.iterations, args.digits)
     objective_for(cached_mission(config.mission))
-    check_design_budget(method_for_run(config), config.budget)
+    check_counts(config)
+    check_design_budget(method_for_run(config), config.budget, config.iterations)
+    folder = args.out if args.out is not None else default_run_folder(config)
+    return config, create_run_folder(folder, config)
+
+
+def check_counts(config: RunConfig) -> None:
+    """Raise on a negative or zero count the command line was given.
+
+    Raises:
+        EpisodeError: naming the option.
+    """
     if config.post_eval < 0 or config.record_count < 0:
         raise EpisodeError('--post-eval and --record must not be negative')
     if config.substeps < 1:
         raise EpisodeError(f'--substeps must be at least 1, got {config.substeps}')
-    folder = args.out if args.out is not None else default_run_folder(config)
-    return config, create_run_folder(folder, config)
+    if config.iterations is not None and config.iterations < 1:
+        raise EpisodeError(f'--iterations must be at least 1, got {config.iterations}')
+    if not 0 <= config.digits <= MAX_DIGITS:
+        raise EpisodeError(f'--digits must be in [0, {MAX_DIGITS}], got {config.digits}')
+
+
+def digits_notice(config: RunConfig) -> str | None:
+    """One line when the run's parameter file rounds reals otherwise than irace (4 places)."""
+    if config.parameters is None:
+        return None
+    space = method_for_run(config).space
+    if space is None or space.digits == IRACE_DIGITS:
+        return None
+    return (f'race: {config.parameters}: real parameters are rounded to {space.digits} decimal '
+            f"places, irace's default is {IRACE_DIGITS} (--digits, or [global] digits = N)")
 
 
 def write_best(folder: Path, software: ControlSoftware) -> None:
@@ -257,6 +290,9 @@ def main(argv: list[str] | None = None) -> int:
             raise EpisodeError(f'--lookahead must not be negative, got {args.lookahead}')
         check_backend_options(backend_options(args))
         config, folder = prepare(args)
+        notice = digits_notice(config)
+        if notice is not None:
+            print(notice, file=sys.stderr)
         print(design(config, folder, args))
     except SchedulerLostError as error:
         print(lost_scheduler_message(error, folder), file=sys.stderr)

@@ -80,12 +80,19 @@ def method_for_run(config: RunConfig) -> DesignMethod:
     """
     method = method_by_name(config.method, cached_mission(config.mission).objective.name)
     if config.parameters is None:
-        return method
+        if method.optimiser is not Optimiser.ITERATED_RACE or config.digits == method.digits:
+            return method
+        return dataclasses.replace(method, digits=config.digits)
     if method.optimiser is not Optimiser.ITERATED_RACE:
         raise MethodError(f'{config.method} has no parameter space: --parameters does not apply')
     text = Path(config.parameters).read_text()
-    parse_parameters(text, config.parameters)
-    return dataclasses.replace(method, grammar=text)
+    parse_parameters(text, config.parameters, config.digits)
+    return dataclasses.replace(method, grammar=text, digits=config.digits)
+
+
+def race_settings(config: RunConfig) -> Settings:
+    """The scenario options of the run's race: its budget and iterations, irace's defaults."""
+    return Settings(max_experiments=config.budget, num_iterations=config.iterations)
 
 
 LOOKAHEAD_PER_WORKER = 32
@@ -137,7 +144,7 @@ class DesignRun:
 
     def _race(self) -> tuple[ControlSoftware, int]:
         foresee = self._foresee if self.evaluator.setup.lookahead else None
-        result = iterated_race(self.method.space, Settings(max_experiments=self.config.budget),
+        result = iterated_race(self.method.space, race_settings(self.config),
                                self._evaluate_candidates, self.config.seed,
                                num_instances=TRAINING_INSTANCES, on_iteration=self._on_iteration,
                                foresee=foresee)
@@ -193,8 +200,13 @@ class DesignRun:
         self.log.append(f'{self.status}; {record.used} runs used')
 
 
-def check_design_budget(method: DesignMethod, budget: int) -> None:
+def check_design_budget(method: DesignMethod, budget: int, iterations: int | None = None) -> None:
     """Raise unless `budget` lets `method` run (irace's minimum, or one EvoStick generation).
+
+    Args:
+        method: the design method.
+        budget: simulation runs.
+        iterations: irace's nbIterations, or None for its default (the minimum depends on it).
 
     Raises:
         BudgetError: stating the minimum.
@@ -205,7 +217,7 @@ def check_design_budget(method: DesignMethod, budget: int) -> None:
             raise BudgetError(f'budget of {budget} runs is below the minimum of {generation} '
                               'runs (one EvoStick generation)')
         return
-    check_race_budget(method.space, Settings(max_experiments=budget))
+    check_race_budget(method.space, Settings(max_experiments=budget, num_iterations=iterations))
 
 
 def post_evaluation_tasks(count: int) -> list[Task]:

@@ -18,6 +18,7 @@ import json
 from pathlib import Path
 
 from maple_design.episodes.missions import cached_mission
+from maple_design.race.parameter_space import DEFAULT_DIGITS
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 
 CONFIG_FILE = 'config.json'
@@ -46,6 +47,10 @@ class RunConfig:
         record_count: how many of those post-evaluation episodes are recorded to MCAP.
         parameters: an irace parameter file replacing the method's search space, or None.
         substeps: physics sub-steps per control step of the training episodes.
+        iterations: irace's nbIterations, a fixed number of race iterations, or None for
+            floor(2 + log2 d), extended while budget lasts (irace's default).
+        digits: decimal places of real parameters (irace's `digits`), unless the parameter
+            file's `[global]` section sets them.
     """
 
     method: str
@@ -57,12 +62,15 @@ class RunConfig:
     record_count: int = 3
     parameters: str | None = None
     substeps: int = DESIGN_SUBSTEPS
+    iterations: int | None = None
+    digits: int = DEFAULT_DIGITS
 
     def identity(self) -> dict[str, str]:
         """The settings a journal must share to be this run's (not parallelism or outputs).
 
-        The sub-steps are named only when they are not the reference's 10, so that journals
-        written before the option (all at 10) still match their runs.
+        The sub-steps are named only when they are not the reference's 10, and the iterations
+        and digits only when they are not the defaults, so that journals written before these
+        options still match their runs.
         """
         mission = cached_mission(self.mission)
         digest = hashlib.sha256(Path(mission.source).read_bytes()).hexdigest() if Path(
@@ -74,6 +82,10 @@ class RunConfig:
                     'parameters_sha256': space}
         if self.substeps != DEFAULT_SUBSTEPS:
             identity['substeps'] = str(self.substeps)
+        if self.iterations is not None:
+            identity['iterations'] = str(self.iterations)
+        if self.digits != DEFAULT_DIGITS:
+            identity['digits'] = str(self.digits)
         return identity
 
 
@@ -110,7 +122,9 @@ def read_run_config(path: Path) -> RunConfig:
         known = {field.name for field in fields(RunConfig)}
         if not isinstance(data, dict) or set(data) - known:
             raise ValueError(f'unexpected keys {sorted(set(data) - known)}')
-        data.setdefault('substeps', DEFAULT_SUBSTEPS)  # folders written before the option
+        data.setdefault('substeps', DEFAULT_SUBSTEPS)  # folders written before the options
+        data.setdefault('iterations', None)
+        data.setdefault('digits', DEFAULT_DIGITS)
         return RunConfig(**data)
     except FileNotFoundError:
         raise RunFolderError(f'{path} is not a design run folder (no {CONFIG_FILE})') from None

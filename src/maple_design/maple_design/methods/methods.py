@@ -28,6 +28,7 @@ from maple_design.methods.grammars import grammar_text
 from maple_design.race.parameter_file import parse_parameters
 from maple_design.race.parameter_space import (
     Configuration,
+    DEFAULT_DIGITS,
     Integer,
     Levelled,
     Parameter,
@@ -136,6 +137,7 @@ class DesignMethod:
         grammar: the irace parameter file text, or None (EvoStick; the unresolved dummy).
         tree_architecture: the structure its trees must have, for tree methods.
         objectives: (objective name, method) pairs of a mission-dependent method (the dummy).
+        digits: decimal places of real parameters, unless the grammar's `[global]` sets them.
         space: the parsed grammar, or None.
     """
 
@@ -146,11 +148,13 @@ class DesignMethod:
     grammar: str | None = None
     tree_architecture: TreeArchitecture | None = None
     objectives: tuple[tuple[str, DesignMethod], ...] = ()
+    digits: int = DEFAULT_DIGITS
     space: ParameterSpace | None = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         """Parse the grammar (a fault in it is a programming error: ParameterFileError)."""
-        space = None if self.grammar is None else parse_parameters(self.grammar, self.name)
+        space = None if self.grammar is None else parse_parameters(self.grammar, self.name,
+                                                                   self.digits)
         object.__setattr__(self, 'space', space)
 
     def for_objective(self, objective: str) -> DesignMethod:

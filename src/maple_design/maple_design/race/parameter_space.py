@@ -20,6 +20,11 @@ from maple_design.race.expressions import Expression, KEYWORDS
 Value = Union[str, int, float, None]
 Bound = Union[int, float, Expression]
 DEFAULT_DIGITS = 2
+"""Decimal places of real parameters here, as AutoMoDe's scenarios (SPEC section 5)."""
+IRACE_DIGITS = 4
+"""irace's own default (3.5 scenario option `digits`, 4.x `[global] digits`)."""
+MAX_DIGITS = 15
+"""The most decimal places a space takes (a float64 holds about 15 decimal digits)."""
 _NAME = re.compile(r'[A-Za-z_.][A-Za-z0-9_.]*\Z')
 _FORBIDDEN_TEXT = ('"', '\n', '\r')
 
@@ -238,8 +243,9 @@ class ParameterSpace:
             unknown = sorted(rule.names - set(index))
             if unknown:
                 raise SpaceError(f'forbidden rule {rule.text!r}: unknown parameters {unknown}')
-        if not isinstance(self.digits, int) or not 0 <= self.digits <= 15:
-            raise SpaceError(f'digits must be an integer in [0, 15], got {self.digits!r}')
+        if not isinstance(self.digits, int) or not 0 <= self.digits <= MAX_DIGITS:
+            raise SpaceError(f'digits must be an integer in [0, {MAX_DIGITS}], got '
+                             f'{self.digits!r}')
         object.__setattr__(self, 'order', _topological_order(self.parameters))
 
     def _check_references(self, parameter: Parameter) -> None:
