@@ -36,7 +36,10 @@ def test_the_document_shows_a_realtime_simulator_controllers_and_a_tracker():
     assert any('maple_tracking tracker' in c for c in commands)
 
 
-def test_the_documented_commands_run_a_scored_episode_and_record_it(tmp_path):
+@pytest.fixture(scope='module')
+def by_hand_run(tmp_path_factory) -> tuple[Path, dict]:
+    """The document's commands, run once: (their folder, the driver's outcome)."""
+    tmp_path = tmp_path_factory.mktemp('by-hand')
     commands = documented_commands()
     live = [c for c in commands if 'maple_design replay' not in c]
     after = [c for c in commands if 'maple_design replay' in c]
@@ -48,7 +51,11 @@ def test_the_documented_commands_run_a_scored_episode_and_record_it(tmp_path):
     result = subprocess.run(['timeout', '-k', '5', '240', *in_loopback_namespace(driver)],
                             cwd=tmp_path, env=environment, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
-    outcome = json.loads((tmp_path / 'result.json').read_text())
+    return tmp_path, json.loads((tmp_path / 'result.json').read_text())
+
+
+def test_the_documented_commands_run_a_scored_episode_and_record_it(by_hand_run):
+    tmp_path, outcome = by_hand_run
     logs = '\n'.join(process['output'] for process in outcome['live'])
     assert len(outcome['scores']) >= SCORES, logs[-3000:]
     assert all(0.0 <= score <= 1.0 for score in outcome['scores'])
@@ -61,3 +68,13 @@ def test_the_documented_commands_run_a_scored_episode_and_record_it(tmp_path):
     assert drawing['returncode'] == 0 and (tmp_path / 'by-hand.gif').stat().st_size > 0, (
         drawing['output'])
     assert replay['returncode'] == 0 and 'replayed' in replay['output'], replay['output']
+
+
+def test_every_node_of_the_documented_graph_has_a_name_of_its_own(by_hand_run):
+    # regression for issue 22 (item 5): both controller processes had a /controller_host
+    _, outcome = by_hand_run
+    nodes = outcome['nodes']
+    assert len(nodes) == len(set(nodes)), sorted(n for n in nodes if nodes.count(n) > 1)
+    controllers = {f'/epuck_{robot:02d}/controller' for robot in range(20)}
+    assert controllers <= set(nodes)
+    assert {'/simulator', '/tracker', '/recorder', '/by_hand_listener'} <= set(nodes)

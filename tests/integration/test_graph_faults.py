@@ -120,7 +120,8 @@ def test_a_killed_launcher_takes_every_process_of_its_graph_with_it(tmp_path):
     pids: set[int] = set()
     try:
         pids = wait_until_running(launcher, tmp_path / 'graph')
-        assert 'maple_design/episode' in command_line(launcher.pid)
+        # the ros2 stand-in running the episode launcher, whose children die with it
+        assert 'ros2 run maple_design episode' in command_line(launcher.pid)
         assert len(pids) >= 4  # tracker, controllers, recorder, simulator
         os.kill(launcher.pid, signal.SIGKILL)
         launcher.wait(timeout=5.0)

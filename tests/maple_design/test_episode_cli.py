@@ -87,4 +87,4 @@ def test_ros2_run_reports_an_unknown_mission_in_one_line():
     assert completed.returncode == 2
     lines = completed.stderr.strip().splitlines()
     assert len(lines) == 1 and 'no-such-mission' in lines[0], completed.stderr
-    assert completed.stdout == ''
+    assert completed.stdout.splitlines() == ['[ros2run]: Process exited with failure 2']

@@ -4,8 +4,9 @@
 
 COMMANDS.json: {"live": [...], "after": [...]}. The live commands are started in order, as in
 their terminals; once `--scores` scores have arrived on /tracking/score (or after a timeout)
-each gets Ctrl-C (SIGINT), newest first. Then the after commands run one by one. Everything
-runs in the current directory, with the caller's environment.
+the names of the graph's nodes are listed, and each command gets Ctrl-C (SIGINT), newest
+first. Then the after commands run one by one. Everything runs in the current directory, with
+the caller's environment.
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ TIMEOUT_S = 90.0
 STOP_GRACE_S = 10.0
 
 
-def listen(count: int, processes: list[subprocess.Popen]) -> list[float]:
+def listen(count: int, processes: list[subprocess.Popen]) -> tuple[list[float], list[str]]:
+    """Return the scores heard and the full names of the nodes of the graph at the end."""
     rclpy.init()
     node = rclpy.create_node('by_hand_listener')
     scores: list[float] = []
@@ -40,8 +42,10 @@ def listen(count: int, processes: list[subprocess.Popen]) -> list[float]:
         if any(process.poll() is not None for process in processes):
             break
         executor.spin_once(timeout_sec=0.05)
+    names = sorted(f'{namespace.rstrip("/")}/{name}'
+                   for name, namespace in node.get_node_names_and_namespaces())
     rclpy.try_shutdown()
-    return scores
+    return scores, names
 
 
 def stop(processes: list[subprocess.Popen]) -> list[dict]:
@@ -72,12 +76,12 @@ def main() -> int:
         processes.append(subprocess.Popen(f'exec {command}', shell=True, text=True,
                                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
         time.sleep(0.5)
-    scores = listen(args.scores, processes)
+    scores, names = listen(args.scores, processes)
     live = stop(processes)
     after = [subprocess.run(command, shell=True, capture_output=True, text=True, timeout=120)
              for command in commands['after']]
     Path(args.out).write_text(json.dumps({
-        'scores': scores, 'live': live,
+        'scores': scores, 'nodes': names, 'live': live,
         'after': [{'returncode': r.returncode, 'output': r.stdout + r.stderr} for r in after]}))
     return 0
 

@@ -9,6 +9,7 @@ import signal
 import stat
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -153,3 +154,17 @@ def test_a_real_ros2cli_on_path_is_used_instead(tmp_path):
     env['PATH'] = f'{WORKSPACE / "bin"}:{tmp_path}:{env["PATH"]}'
     result = subprocess.run(['ros2', 'pkg', 'list'], capture_output=True, text=True, env=env)
     assert result.stdout.strip() == 'real ros2cli pkg list'
+
+
+def test_a_stand_in_killed_outright_takes_the_executable_with_it(echo_package):
+    process = subprocess.Popen([ROS2, 'run', 'fake_pkg', 'sleeper'], env=echo_package,
+                               stdout=subprocess.PIPE, text=True)
+    assert process.stdout.readline() == 'sleeping\n'
+    child = int(Path(f'/proc/{process.pid}/task/{process.pid}/children').read_text().split()[0])
+    process.kill()
+    process.wait(timeout=30)
+    deadline = time.monotonic() + 10
+    while Path(f'/proc/{child}').exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not Path(f'/proc/{child}').exists() or 'Z' in (
+        Path(f'/proc/{child}/stat').read_text().split()[2])

@@ -165,6 +165,9 @@ def main(args: list[str] | None = None) -> int:
         print(f'controller: {error}', file=sys.stderr)
         shut_down()
         return 2
+    # The host only reads the process's parameters: gone, it leaves the process's nodes named
+    # after the robots it hosts (/epuck_NN/controller), distinct from any other process's.
+    host.destroy_node()
     try:
         spin_nodes(nodes)
     finally:
