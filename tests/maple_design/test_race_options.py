@@ -20,8 +20,10 @@ def prepared(tmp_path, *options: str) -> RunConfig:
 
 
 def test_chocolate_is_refused_1000_runs_with_irace_s_iteration_count(tmp_path):
-    with pytest.raises(BudgetError, match='minimum of 1350 runs'):
+    with pytest.raises(BudgetError, match=r'minimum of 1350 runs .* \(fewer --iterations '):
         prepared(tmp_path, '--budget', '1000')
+    with pytest.raises(BudgetError, match='minimum of 1120 runs .* space$'):
+        prepared(tmp_path, '--budget', '1000', '--iterations', '8')
 
 
 def test_seven_iterations_let_chocolate_race_on_1000_runs_and_resume_keeps_them(tmp_path):

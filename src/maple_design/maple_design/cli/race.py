@@ -147,7 +147,13 @@ def prepare(args: argparse.Namespace) -> tuple[RunConfig, Path]:
                        args.substeps, args.iterations, args.digits)
     objective_for(cached_mission(config.mission))
     check_counts(config)
-    check_design_budget(method_for_run(config), config.budget, config.iterations)
+    method = method_for_run(config)
+    try:
+        check_design_budget(method, config.budget, config.iterations)
+    except BudgetError as error:
+        if method.optimiser is not Optimiser.ITERATED_RACE or config.iterations is not None:
+            raise
+        raise BudgetError(f'{error} (fewer --iterations lower it)') from None
     folder = args.out if args.out is not None else default_run_folder(config)
     return config, create_run_folder(folder, config)
 
