@@ -38,6 +38,13 @@ def scripted_position(step: int) -> np.ndarray:
     return position
 
 
+def executable_of(stand_in: subprocess.Popen) -> int:
+    """The pid of the tracker itself: `ros2 run` (the stand-in, as ros2cli) is its parent, and
+    SIGSTOP, which no process can pass on, must reach the tracker."""
+    children = Path(f'/proc/{stand_in.pid}/task/{stand_in.pid}/children').read_text().split()
+    return int(children[0])
+
+
 def run(skip: int, stall: int) -> dict:
     tracker = subprocess.Popen(
         [ROS2, 'run', 'maple_tracking', 'tracker', '--ros-args', '-p', 'mission:=foraging'],
@@ -55,8 +62,9 @@ def run(skip: int, stall: int) -> dict:
     while (publisher.get_subscription_count() == 0 or not scores) and \
             time.monotonic() < deadline:  # matched both ways: the tracker's first score is out
         executor.spin_once(timeout_sec=0.1)
-    if stall > 0:
-        tracker.send_signal(signal.SIGSTOP)
+    stalled = executable_of(tracker) if stall > 0 else None
+    if stalled is not None:
+        os.kill(stalled, signal.SIGSTOP)
     expected = len(scores)
     for step in range(STEPS + 1):
         if step == skip:
@@ -64,9 +72,9 @@ def run(skip: int, stall: int) -> dict:
         poses = RobotPoses(position_m=scripted_position(step)[None], yaw_rad=np.zeros((1, ROBOTS)))
         expected += step > 0  # the starting positions are not scored
         publisher.publish(conversions.poses_to_msg(poses, 0, step))
-        if step == stall:
+        if step == stall and stalled is not None:
             time.sleep(0.5)  # every stalled step has reached the stopped tracker's host
-            tracker.send_signal(signal.SIGCONT)
+            os.kill(stalled, signal.SIGCONT)
         if step < stall:
             continue
         while len(scores) < expected and time.monotonic() < deadline + 60:
