@@ -51,7 +51,7 @@ def test_mcap_ros2_support_decodes_every_message(recording):
         summary = reader.get_summary()
     assert [round(m.decoded_message.poses[1].position.x, 12) for m in decoded] == \
         [round(float(v.poses.position_m[0, 1, 0]), 12) for v in steps]
-    assert summary.statistics.message_count == 1 + STEPS * (ROBOTS * 5 + 3)
+    assert summary.statistics.message_count == 1 + STEPS * (ROBOTS * 5 + 4)
     assert summary.chunk_indexes, 'the file is chunked and indexed'
 
 
@@ -62,10 +62,11 @@ def test_schemas_and_channels_are_as_rosbag2_writes_them(recording):
     schemas = {schema.name: schema for schema in summary.schemas.values()}
     assert set(schemas) == {'sensor_msgs/msg/PointCloud2', 'geometry_msgs/msg/TwistStamped',
                             'rosgraph_msgs/msg/Clock', 'geometry_msgs/msg/PoseArray',
-                            'std_msgs/msg/Float64', 'visualization_msgs/msg/MarkerArray'}
+                            'std_msgs/msg/Float64', 'visualization_msgs/msg/MarkerArray',
+                            'tf2_msgs/msg/TFMessage'}
     assert all(schema.encoding == 'ros2msg' for schema in schemas.values())
     channels = {channel.topic: channel for channel in summary.channels.values()}
-    assert set(channels) == set(topics.all_topic_names(ROBOTS))
+    assert set(channels) == {*topics.all_topic_names(ROBOTS), '/tf'}
     assert all(channel.message_encoding == 'cdr' for channel in channels.values())
     score = channels['/tracking/score'].metadata['offered_qos_profiles']
     assert 'durability: transient_local' in score and 'reliability: reliable' in score
@@ -82,13 +83,14 @@ def test_every_message_is_logged_at_its_simulated_time(recording):
 def test_the_same_episode_records_to_the_same_bytes(tmp_path):
     step = synthetic_contract_step(seed=3, num_robots=ROBOTS, step=2)
     files = []
-    for name in ('a.mcap', 'b.mcap'):
-        recorder = EpisodeRecorder(tmp_path / name, ROBOTS, step.markers)
+    for folder in ('a', 'b'):  # the same name: rosbag2's metadata names the file
+        path = tmp_path / folder / 'episode.mcap'
+        recorder = EpisodeRecorder(path, ROBOTS, step.markers)
         recorder.record_sensing(step.step, step.readings, 0)
         recorder.record_commands(step.step, step.command, 0)
         recorder.record_tracking(step.step, step.poses, 0, step.score)
         recorder.close()
-        files.append((tmp_path / name).read_bytes())
+        files.append(path.read_bytes())
     assert files[0] == files[1]
 
 

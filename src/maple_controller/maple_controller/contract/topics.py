@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 ARENA_FRAME = 'arena'
-"""The fixed frame of poses and markers (no TF is needed)."""
+"""The fixed frame of poses and markers; recordings carry /tf from it to every robot's frame."""
 
 
 @dataclass(frozen=True)
@@ -103,11 +103,22 @@ stamp of every step whose /tracking/poses it has recorded, and a lockstep simula
 recorders advances past step t only once each of them has reported t, so a recorder slower
 than the robots slows the episode down instead of losing messages."""
 
+TF_QOS = Qos(depth=100)
+"""tf2's broadcaster QoS (`tf2_ros.DynamicBroadcasterQoS`): reliable, volatile, depth 100."""
+
+TF = Topic('/tf', 'tf2_msgs/msg/TFMessage', TF_QOS)
+"""Recorded, not live: arena -> `epuck_NN/base_link` of every robot from the tracked poses, at
+every step, so that a 3D view places each robot's point clouds. No PyPI wheel ships
+tf2_msgs, so no node publishes it; the recorders derive it from /tracking/poses."""
+
 ROBOT_SENSOR_TOPICS = (PROXIMITY, LIGHT, GROUND, RANGE_AND_BEARING)
 """What a robot senses, in the order of `payloads.RobotSensorPayloads`."""
 
 ROBOT_TOPICS = (*ROBOT_SENSOR_TOPICS, CMD_VEL)
 GLOBAL_TOPICS = (CLOCK, TRACKING_POSES, TRACKING_SCORE, ARENA_MARKERS)
+"""The world's live topics."""
+RECORDED_ONLY_TOPICS = (TF,)
+"""Topics recordings carry beyond the live ones."""
 
 
 def robot_namespace(robot: int) -> str:
@@ -129,6 +140,11 @@ def all_topics(num_robots: int) -> list[tuple[str, Topic]]:
         for robot in range(num_robots) for topic in ROBOT_TOPICS
     ]
     return named + [(topic.name, topic) for topic in GLOBAL_TOPICS]
+
+
+def recorded_topics(num_robots: int) -> list[tuple[str, Topic]]:
+    """Return (absolute name, topic) of every recorded topic: the live ones, then /tf."""
+    return all_topics(num_robots) + [(topic.name, topic) for topic in RECORDED_ONLY_TOPICS]
 
 
 def all_topic_names(num_robots: int) -> list[str]:

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from maple_controller.contract.markers import ArenaMarker, MarkerShape
 from maple_controller.contract.payloads import header, MessageError, Payload
-from maple_controller.contract.topics import ARENA_FRAME
+from maple_controller.contract.topics import ARENA_FRAME, robot_frame
 from maple_controller.validation import ReadingsError
 
 _MARKER_ADD = 0  # visualization_msgs/Marker.ADD
@@ -36,6 +36,24 @@ def poses_to_payload(position_m: NDArray[np.float64], yaw_rad: NDArray[np.float6
         for (x, y), yaw in zip(position_m, yaw_rad, strict=True)
     ]
     return {'header': header(step, ARENA_FRAME), 'poses': poses}
+
+
+def poses_payload_to_transforms_payload(poses: Payload) -> Payload:
+    """Return the /tf payload (tf2_msgs/TFMessage) of a /tracking/poses payload.
+
+    The same poses, field for field, as transforms from the poses' frame (`ARENA_FRAME`) to
+    `topics.robot_frame(robot)` in robot-index order, with the poses' stamp: every point cloud
+    a robot publishes in its own frame then has a transform to the arena at its stamp.
+    """
+    stamp = poses['header']['stamp']
+    frame = poses['header']['frame_id']
+    transforms = [
+        {'header': {'stamp': stamp, 'frame_id': frame}, 'child_frame_id': robot_frame(robot),
+         'transform': {'translation': dict(pose['position']),
+                       'rotation': dict(pose['orientation'])}}
+        for robot, pose in enumerate(poses['poses'])
+    ]
+    return {'transforms': transforms}
 
 
 def payload_to_poses(payload: Payload) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -17,7 +17,7 @@ import numpy as np
 from maple_controller.contract import payloads, topics, world_payloads
 from maple_controller.contract.markers import ArenaMarker
 from maple_controller.contract.payloads import Payload
-from maple_controller.contract.schemas import message_definition, qos_to_yaml
+from maple_controller.contract.schemas import message_definition, qos_to_yaml, TYPE_HASHES
 from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.render import EpisodeTrace
@@ -31,12 +31,12 @@ from maple_sim.poses import RobotPoses
 
 
 def contract_channels(num_robots: int) -> list[ChannelSpec]:
-    """Return the channel of every topic of the contract for a swarm of `num_robots`."""
+    """Return the channel of every recorded topic for a swarm of `num_robots` (/tf last)."""
     return [
         ChannelSpec(topic=name, type_name=topic.type_name,
                     definition=message_definition(topic.type_name),
-                    qos_yaml=qos_to_yaml(topic.qos))
-        for name, topic in topics.all_topics(num_robots)
+                    qos_yaml=qos_to_yaml(topic.qos), type_hash=TYPE_HASHES[topic.type_name])
+        for name, topic in topics.recorded_topics(num_robots)
     ]
 
 
@@ -44,7 +44,8 @@ class EpisodeRecorder:
     """Writes one episode of one batch to an MCAP file, step by step.
 
     Per step, in this order: /clock, every robot's four sensor messages, every robot's
-    cmd_vel, /tracking/poses, /tracking/score; /arena/markers once, at the start.
+    cmd_vel, /tracking/poses, /tf (from the same poses), /tracking/score; /arena/markers once,
+    at the start.
     """
 
     def __init__(self, path: Path, num_robots: int, markers: Sequence[ArenaMarker],
@@ -82,9 +83,12 @@ class EpisodeRecorder:
             self._write(topics.CMD_VEL.in_namespace(topics.robot_namespace(robot)), payload, step)
 
     def record_tracking(self, step: int, poses: RobotPoses, episode: int, score: float) -> None:
-        """Record the overhead camera's poses and the score so far at `step`."""
-        self._write(topics.TRACKING_POSES.name, world_payloads.poses_to_payload(
-            poses.position_m[episode], poses.yaw_rad[episode], step), step)
+        """Record the overhead camera's poses, their transforms and the score so far at `step`."""
+        tracked = world_payloads.poses_to_payload(
+            poses.position_m[episode], poses.yaw_rad[episode], step)
+        self._write(topics.TRACKING_POSES.name, tracked, step)
+        self._write(topics.TF.name, world_payloads.poses_payload_to_transforms_payload(tracked),
+                    step)
         self._write(topics.TRACKING_SCORE.name, world_payloads.score_to_payload(score), step)
 
     def close(self) -> None:
@@ -94,6 +98,16 @@ class EpisodeRecorder:
     def abandon(self) -> None:
         """Stop without finishing; the file keeps its `.partial` name."""
         self._writer.abandon()
+
+
+def transforms_from_poses(poses_cdr: bytes) -> bytes:
+    """Return the /tf message (CDR) of a /tracking/poses message (CDR), as batches record it.
+
+    For recorders of a live graph, where no node publishes /tf (see `topics.TF`).
+    """
+    poses = cdr.decoder(topics.TRACKING_POSES.type_name)(poses_cdr)
+    return cdr.encoder(topics.TF.type_name)(
+        world_payloads.poses_payload_to_transforms_payload(poses))
 
 
 def recording_name(spec: EpisodeSpec) -> str:

@@ -1,7 +1,9 @@
 """`ros2 run maple_design recorder`: record every topic of the contract to MCAP, as rosbag2 does.
 
 Subscribes to every topic in raw (serialized) form and writes the bytes as they arrived, with
-the recording laid out as rosbag2's MCAP storage lays it out (see `recording.mcap_file`). Log
+the recording laid out as rosbag2's MCAP storage lays it out (see `recording.mcap_file`).
+/tf, which no node of a graph publishes (no PyPI wheel ships tf2_msgs), is derived from each
+/tracking/poses message as the batch path records it, at the same log time. Log
 and publish times come from the node's clock, so with `use_sim_time` a lockstep episode is
 recorded on simulated time, as the batch path records it.
 """
@@ -24,10 +26,11 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
+from maple_controller.contract.topics import TF
 from maple_controller.ros import topics
 from maple_controller.ros.endpoints import quiet_subscription_events
 from maple_controller.ros.matching import once
-from maple_design.recording.episode_recording import contract_channels
+from maple_design.recording.episode_recording import contract_channels, transforms_from_poses
 from maple_design.recording.mcap_file import RecordingWriter
 
 DRAIN_QUIET_S = 0.3
@@ -52,6 +55,9 @@ class RecorderNode(Node):
     Subscriptions:
         Every topic of the contract for `robots` robots, raw, each with a history of
         `HISTORY_DEPTH` so that a recorder lagging behind the publishers loses nothing.
+
+    Recorded without a subscription:
+        /tf (tf2_msgs/TFMessage), derived from every /tracking/poses message.
 
     Publishers:
         /recorder/progress (rosgraph_msgs/Clock), offered once every topic has a publisher:
@@ -101,7 +107,10 @@ class RecorderNode(Node):
             time_ns = self.get_clock().now().nanoseconds
             self.writer.write(name, data, time_ns, time_ns)
             self.count += 1
-            if name == topics.TRACKING_POSES.name and self._progress is not None:
+            if name != topics.TRACKING_POSES.name:
+                return
+            self.writer.write(TF.name, transforms_from_poses(data), time_ns, time_ns)
+            if self._progress is not None:
                 poses = deserialize_message(data, topics.TRACKING_POSES.msg_type)
                 self._progress.publish(Clock(clock=poses.header.stamp))
         return keep
