@@ -1,8 +1,9 @@
 """`ros2 run maple_design replay run.mcap [--rate 2] [--loop] [--info] [--render out.gif]`.
 
-Every recorded topic is published again with its recorded type and QoS, on the recorded
-timing (scaled by --rate), so controller nodes, the tracker, RViz or Foxglove see the run as it
-happened. /clock is republished from the recording, or derived from the log times when the
+Every recorded topic whose message type is installed is published again with its recorded
+type and QoS, on the recorded timing (scaled by --rate), so controller nodes, the tracker, RViz
+or Foxglove see the run as it happened; a topic of a type that is not installed (/tf:
+tf2_msgs has no PyPI wheel) is named in one line and left out. /clock is republished from the recording, or derived from the log times when the
 recording has none, so nodes with use_sim_time follow the replayed time. An unfinished,
 truncated or corrupted recording is named in one line, and what is readable is played.
 --info summarises the recording instead; --render draws it (.png, .gif, or .mp4 with ffmpeg).
@@ -49,6 +50,19 @@ def message_class(type_name: str) -> type:
         raise RecordingError(f'message type {type_name} is not installed') from error
 
 
+def playable_channels(recording: Recording) -> tuple[list[RecordedChannel], list[str]]:
+    """Return the channels whose type is installed, and a line naming each one left out."""
+    playable, left_out = [], []
+    for channel in recording.channels:
+        try:
+            message_class(channel.type_name)
+        except RecordingError as error:
+            left_out.append(f'{channel.topic} is not republished: {error}')
+        else:
+            playable.append(channel)
+    return playable, left_out
+
+
 def channel_qos(channel: RecordedChannel) -> QoSProfile:
     """Return the QoS the recorded publisher offered."""
     return topics.qos_profile(Qos(channel.depth, channel.reliable, channel.transient_local))
@@ -58,16 +72,20 @@ class ReplayNode(Node):
     """Publishes the messages of one recording on their recorded topics.
 
     Publishers:
-        Every topic of the recording, with its recorded type and QoS; /clock as well.
+        Every topic of the recording whose type is installed, with its recorded type and QoS;
+        /clock as well.
     """
 
     def __init__(self, recording: Recording) -> None:
-        """Create one publisher per topic of `recording` (read beforehand)."""
+        """Create one publisher per playable topic of `recording` (read beforehand)."""
         super().__init__('replay')
         self.recording = recording
+        playable, left_out = playable_channels(recording)
+        for line in left_out:
+            print(f'replay: {line}', file=sys.stderr)
         self._topic_publishers = {
             c.topic: self.create_publisher(message_class(c.type_name), c.topic, channel_qos(c))
-            for c in recording.channels}
+            for c in playable}
         self._has_clock = topics.CLOCK.name in self._topic_publishers
         if not self._has_clock:
             self._topic_publishers[topics.CLOCK.name] = self.create_publisher(
@@ -75,7 +93,7 @@ class ReplayNode(Node):
 
     def play_once(self, rate: float) -> int:
         """Publish every message once on its timing; return how many were published."""
-        messages = self.recording.messages
+        messages = [m for m in self.recording.messages if m.topic in self._topic_publishers]
         offsets = replay_offsets_s([m.log_time_ns for m in messages], rate)
         start, last_clock = time.monotonic(), None
         for message, offset in zip(messages, offsets, strict=True):
