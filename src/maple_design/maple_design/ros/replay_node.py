@@ -3,8 +3,9 @@
 Every recorded topic whose message type is installed is published again with its recorded
 type and QoS, on the recorded timing (scaled by --rate), so controller nodes, the tracker, RViz
 or Foxglove see the run as it happened; a topic of a type that is not installed (/tf:
-tf2_msgs has no PyPI wheel) is named in one line and left out. /clock is republished from the recording, or derived from the log times when the
-recording has none, so nodes with use_sim_time follow the replayed time. An unfinished,
+tf2_msgs has no PyPI wheel) is named in one line and left out. /clock is republished from
+the recording, or derived from the log times when the recording has none, so nodes with
+use_sim_time follow the replayed time. An unfinished,
 truncated or corrupted recording is named in one line, and what is readable is played.
 --info summarises the recording instead; --render draws it (.png, .gif, or .mp4 with ffmpeg).
 """
