@@ -93,11 +93,12 @@ def test_a_missing_recording_points_at_its_unfinished_file(tmp_path):
 @pytest.mark.graph
 def test_replay_names_the_damage_in_one_line_and_plays_what_is_readable(whole, tmp_path):
     damaged = cut(whole, tmp_path / 'cut.mcap', 0.5)
-    readable = len(read_recording(damaged).messages)
+    readable = sum(message.topic != '/tf' for message in read_recording(damaged).messages)
     result = replay(str(damaged), '--rate', '50', '--wait', '0')
     assert result.returncode == 0, result.stderr
     assert result.stderr.strip().splitlines() == [
-        f'replay: {read_recording(damaged).problem}; using what is readable']
+        f'replay: {read_recording(damaged).problem}; using what is readable',
+        'replay: /tf is not republished: message type tf2_msgs/msg/TFMessage is not installed']
     assert f'replayed {readable} messages' in result.stdout
 
 
@@ -105,7 +106,8 @@ def test_replay_info_summarises_topics_counts_duration_and_metadata(whole, tmp_p
     result = replay('--info', str(whole))
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert lines[0].endswith('8.000 s (from 0.000 s)') and '104 topics' in lines[0]
+    assert lines[0].endswith('8.000 s (from 0.000 s)') and '105 topics' in lines[0]
+    assert 'metadata rosbag2: version 9, ROS jazzy, storage mcap, ' in result.stdout
     for expected in ('  mission: short-aggregation', '  seed: 5', f'  software: {CHOCOLATE}',
                      '  profile: automode'):
         assert expected in lines

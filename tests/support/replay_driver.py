@@ -17,7 +17,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 from maple_design.recording.mcap_reading import read_recording
-from maple_design.ros.replay_node import channel_qos, message_class
+from maple_design.ros.replay_node import channel_qos, message_class, playable_channels
 
 ROS2 = str(Path(__file__).resolve().parents[2] / 'ros2_ws' / 'bin' / 'ros2')
 
@@ -31,7 +31,7 @@ def main() -> int:
     rclpy.init()
     node = rclpy.create_node('replay_driver')
     received: dict[str, list[str]] = {}
-    for channel in read_recording(Path(args.recording)).channels:
+    for channel in playable_channels(read_recording(Path(args.recording)))[0]:
         def keep(data: bytes, topic: str = channel.topic) -> None:
             received.setdefault(topic, []).append(data.hex())
         node.create_subscription(message_class(channel.type_name), channel.topic, keep,

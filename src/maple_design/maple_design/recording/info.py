@@ -7,7 +7,10 @@ from __future__ import annotations
 
 from collections import Counter
 
+import yaml
+
 from maple_design.recording.mcap_reading import Recording
+from maple_design.recording.rosbag2_metadata import METADATA_KEY, METADATA_NAME
 
 METADATA_KEYS = ('mission', 'seed', 'software', 'profile')
 """The metadata batch recordings write, shown first and in this order."""
@@ -20,9 +23,24 @@ def duration_s(recording: Recording) -> float:
     return (recording.messages[-1].log_time_ns - recording.messages[0].log_time_ns) / 1e9
 
 
+def _rosbag2_line(values: dict[str, str]) -> str:
+    try:
+        bag = yaml.safe_load(values.get(METADATA_KEY, '')) or {}
+    except yaml.YAMLError:
+        bag = {}
+    if not isinstance(bag, dict):
+        bag = {}
+    return (f'metadata {METADATA_NAME}: version {bag.get("version", "?")}, '
+            f'ROS {bag.get("ros_distro", "?")}, storage {bag.get("storage_identifier", "?")}, '
+            f'{bag.get("message_count", "?")} messages')
+
+
 def _metadata_lines(recording: Recording) -> list[str]:
     lines = []
     for name, values in recording.metadata.items():
+        if name == METADATA_NAME:
+            lines.append(_rosbag2_line(dict(values)))
+            continue
         ordered = [key for key in METADATA_KEYS if key in values]
         ordered += sorted(key for key in values if key not in METADATA_KEYS)
         lines.append(f'metadata {name}:')

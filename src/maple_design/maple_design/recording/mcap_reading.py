@@ -21,8 +21,9 @@ from mcap.exceptions import EndOfFile, McapError
 from mcap.records import Channel, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 import yaml
+from zstandard import ZstdError  # a damaged zstd chunk fails to decompress before its CRC check
 
-_READ_ERRORS = (McapError, ValueError, EOFError, OSError, struct.error, MemoryError)
+_READ_ERRORS = (McapError, ValueError, EOFError, OSError, struct.error, MemoryError, ZstdError)
 
 
 class RecordingError(ValueError):
