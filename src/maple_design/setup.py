@@ -23,6 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'check = maple_design.ros.check_node:main',
+            'echo = maple_design.ros.echo_node:main',
             'episode = maple_design.cli.episode:main',
             'race = maple_design.cli.race:main',
             'recorder = maple_design.ros.recorder_node:main',
