@@ -21,7 +21,8 @@ from support.repository import ROOT
 
 SCANNED = ('src', 'tests', 'bench', 'experiments')
 SKIPPED_FOLDERS = frozenset({'__pycache__', '.pytest_cache', '.hypothesis', '.mypy_cache',
-                             '.ruff_cache'})
+                             '.ruff_cache', 'node_modules'})
+# node_modules/: the npm packages the bootstrap installs from tests/foxglove/package-lock.json.
 PROVENANCE = ROOT / 'tests' / 'data' / 'README.md'
 """Names where each data file was copied from, which is the point of it."""
 THIS_FILE = Path(__file__).resolve()

@@ -11,11 +11,11 @@ import yaml
 
 from maple_controller.contract import topics
 from maple_controller.contract.schemas import (
-    field_types,
     message_definition,
     message_text,
     qos_to_yaml,
     SEPARATOR,
+    spelled_dependencies,
     TYPE_HASHES,
 )
 
@@ -32,7 +32,8 @@ def shipped_types() -> list[str]:
         name = pending.pop()
         if name not in found:
             found.add(name)
-            pending += field_types(name)
+            pending += [f'{package}/msg/{kind}' for package, kind in
+                        (spelled.split('/') for spelled in spelled_dependencies(name))]
     return sorted(found)
 
 

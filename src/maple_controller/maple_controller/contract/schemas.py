@@ -24,7 +24,6 @@ PRIMITIVES = frozenset({
     'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16', 'int32',
     'uint32', 'int64', 'uint64', 'string', 'wstring',
 })
-_FIELD = re.compile(r'^\s*([A-Za-z][\w/]*)(?:<=\d+)?(?:\[[^\]]*\])?\s+\w+')
 _ROSBAG2_FIELD_TYPE = re.compile(r'(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+')
 """rosbag2's own pattern of a field's type (rosbag2_cpp `MSG_FIELD_TYPE_REGEX`)."""
 _INFINITE_S, _INFINITE_NS = 9223372036, 854775807  # RMW_DURATION_INFINITE
@@ -67,21 +66,6 @@ def message_text(type_name: str) -> str:
     if not path.is_file():
         raise KeyError(f'{type_name} is not a message type of the contract')
     return path.read_text()
-
-
-def field_types(type_name: str) -> list[str]:
-    """Return the complex types 'pkg/msg/Type' the fields of `type_name` use, in order."""
-    package = type_name.split('/')[0]
-    found = []
-    for line in message_text(type_name).splitlines():
-        match = _FIELD.match(line.split('#', 1)[0])
-        if not match or match.group(1) in PRIMITIVES:  # constants are always primitives
-            continue
-        base = match.group(1)
-        dependency = base.replace('/', '/msg/') if '/' in base else f'{package}/msg/{base}'
-        if dependency not in found:
-            found.append(dependency)
-    return found
 
 
 def spelled_dependencies(type_name: str) -> list[str]:
