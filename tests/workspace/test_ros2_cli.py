@@ -1,4 +1,4 @@
-"""The `ros2` stand-in resolves through the ament index and behaves as ros2cli's run and pkg."""
+"""The `ros2` stand-in resolves through the ament index as ros2cli does: run, pkg, topic echo."""
 
 from __future__ import annotations
 
@@ -105,3 +105,15 @@ def test_a_real_ros2cli_on_path_is_used_instead(tmp_path):
     env['PATH'] = f'{WORKSPACE / "bin"}:{tmp_path}:{env["PATH"]}'
     result = subprocess.run(['ros2', 'pkg', 'list'], capture_output=True, text=True, env=env)
     assert result.stdout.strip() == 'real ros2cli pkg list'
+
+
+def test_topic_echo_is_the_suite_s_echo():
+    result = ros2('topic', 'echo', '/tf', '--once')
+    assert result.returncode == 2
+    assert result.stderr.startswith('echo: /tf is recorded, not live')
+
+
+def test_a_topic_verb_other_than_echo_is_one_line_and_a_failure():
+    result = ros2('topic', 'list')
+    assert result.returncode == 1
+    assert result.stderr.splitlines()[0] == "only 'ros2 topic echo' is in this stand-in"

@@ -60,17 +60,22 @@ def discovered_type(node: Node, name: str, wait_s: float) -> str:
         time.sleep(DISCOVERY_POLL_S)
 
 
+def refuse_recorded_only(name: str) -> None:
+    """Raise EchoError naming `name` if it is a topic recordings carry but no node publishes."""
+    for topic in contract.RECORDED_ONLY_TOPICS:
+        if topic.name == name:
+            raise EchoError(f'{name} is recorded, not live ({topic.type_name} has no PyPI '
+                            'wheel): open a recording in Foxglove (docs/foxglove.md)')
+
+
 def subscription_of(node: Node, name: str, type_name: str | None,
                     wait_s: float) -> tuple[type, QoSProfile]:
     """Return the message class and QoS to read `name` with.
 
     Raises:
-        EchoError: for a recorded-only topic, a type that is not installed, or no type found.
+        EchoError: for a type that is not installed, or no type given or discovered.
     """
     known = contract_topic(name)
-    if known is not None and known.name in {t.name for t in contract.RECORDED_ONLY_TOPICS}:
-        raise EchoError(f'{name} is recorded, not live ({known.type_name} has no PyPI wheel): '
-                        'open a recording in Foxglove (docs/foxglove.md)')
     if known is not None and type_name is None:
         return topics.message_class(known.type_name), topics.qos_profile(known.qos)
     type_name = type_name or discovered_type(node, name, wait_s)
@@ -109,6 +114,11 @@ def echo(args: argparse.Namespace, ros_args: list[str]) -> int:
     """Print messages of `args.topic` until stopped (or one, with --once)."""
     options = EchoOptions(None if args.full_length else args.truncate_length, args.no_arr,
                           args.no_str, args.flow_style)
+    try:
+        refuse_recorded_only(args.topic)
+    except EchoError as error:
+        print(f'echo: {error}', file=sys.stderr)
+        return 2
     rclpy.init(args=ros_args)
     try:
         with stopped_by_signals():
