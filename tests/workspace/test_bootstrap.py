@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import shutil
 import subprocess
 
 import pytest
 
-from support.repository import SRC, WORKSPACE
+from support.repository import ROOT, SRC, WORKSPACE
 
 BOOTSTRAP = str(WORKSPACE / 'bootstrap')
 
@@ -19,7 +20,9 @@ def run(command: list[str], **env_overrides: str) -> subprocess.CompletedProcess
 
 
 def test_a_second_run_changes_nothing():
-    stamps = [WORKSPACE / '.venv' / '.maple-deps-stamp', WORKSPACE / '.maple-packages-stamp']
+    venv = Path(os.environ.get('MAPLE_VENV', WORKSPACE / '.venv'))
+    stamps = [venv / '.maple-deps-stamp', WORKSPACE / '.maple-packages-stamp',
+              ROOT / 'tests' / 'foxglove' / 'node_modules' / '.maple-npm-stamp']
     before = [(p.read_text(), p.stat().st_mtime_ns) for p in stamps]
     result = run([BOOTSTRAP])
     assert result.returncode == 0, result.stderr
@@ -68,3 +71,15 @@ def test_a_removed_package_does_not_linger_in_the_install(tmp_path):
     assert result.returncode == 0, result.stderr
     assert not (build_dir / 'install' / 'share' / 'maple_design').exists()
     assert (build_dir / 'install' / 'share' / 'maple_tracking').is_dir()
+
+
+def test_a_failed_npm_install_is_one_line_and_leaves_no_node_modules(tmp_path):
+    packages = tmp_path / 'node'
+    (packages / 'node_modules').mkdir(parents=True)
+    (packages / 'package.json').write_text('{"name": "broken", "private": true}\n')
+    (packages / 'package-lock.json').write_text('this is not a lock file\n')
+    result = run([BOOTSTRAP], MAPLE_NODE_PACKAGES=str(packages))
+    assert result.returncode != 0
+    last = result.stderr.strip().splitlines()[-1]
+    assert last.startswith(f'bootstrap: npm ci of {packages}/package-lock.json failed')
+    assert not (packages / 'node_modules').exists()
