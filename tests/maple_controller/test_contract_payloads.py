@@ -72,3 +72,16 @@ def test_markers_round_trip_and_a_foreign_shape_is_named():
 def test_a_reader_nobody_waits_for_keeps_a_whole_episode():
     assert topics.STREAM_QOS.for_whole_episode(1200) == topics.Qos(depth=1201)
     assert topics.SCORE_QOS.with_depth_at_least(10) == topics.SCORE_QOS
+
+
+def test_every_robot_has_a_transform_from_the_arena_with_its_pose_and_stamp():
+    position_m = np.array([[0.5, -0.25], [1.0, 2.0]])
+    tracked = world_payloads.poses_to_payload(position_m, np.array([0.3, -1.2]), 7)
+    transforms = world_payloads.poses_payload_to_transforms_payload(tracked)['transforms']
+    assert [t['child_frame_id'] for t in transforms] == [topics.robot_frame(0),
+                                                         topics.robot_frame(1)]
+    for transform, pose in zip(transforms, tracked['poses'], strict=True):
+        assert transform['header'] == {'stamp': payloads.step_to_stamp(7),
+                                       'frame_id': topics.ARENA_FRAME}
+        assert transform['transform'] == {'translation': pose['position'],
+                                          'rotation': pose['orientation']}

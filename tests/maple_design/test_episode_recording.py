@@ -13,8 +13,10 @@ from maple_design.recording.episode_recording import (
     EpisodeRecorder,
     read_messages,
     read_tracking,
+    transforms_from_poses,
 )
 from maple_design.recording.mcap_file import RecordingWriter
+from maple_design.recording.mcap_reading import read_recording
 from maple_design.ros.contract_loopback import synthetic_contract_step
 
 ROBOTS, STEPS = 4, 6
@@ -107,3 +109,11 @@ def test_writing_an_undeclared_topic_is_an_error(tmp_path):
     with RecordingWriter(tmp_path / 'run.mcap', contract_channels(1)) as writer:
         with pytest.raises(KeyError, match='/epuck_05/cmd_vel is not a channel'):
             writer.write('/epuck_05/cmd_vel', b'', 0, 0)
+
+
+def test_a_graph_recorder_derives_the_transforms_the_batch_records(recording):
+    path, _ = recording
+    recorded = read_recording(path).messages
+    poses = [m.data for m in recorded if m.topic == topics.TRACKING_POSES.name]
+    transforms = [m.data for m in recorded if m.topic == topics.TF.name]
+    assert [transforms_from_poses(data) for data in poses] == transforms
