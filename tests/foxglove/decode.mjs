@@ -5,7 +5,7 @@
 //
 // Usage: node decode.mjs RECORDING.mcap
 // Prints one JSON object: messages decoded per topic, every /tf transform (stamp, parent,
-// child) and the frame and stamp of every PointCloud2. Exits 1 with one line on the first
+// child), the frame and stamp of every PointCloud2, and the frames of the poses and markers. Exits 1 with one line on the first
 // schema or message it cannot decode.
 import { open } from 'node:fs/promises';
 
@@ -42,6 +42,10 @@ async function main(path) {
     const counts = {};
     const transforms = [];
     const clouds = [];
+    const frames = {};
+    const seeFrame = (topic, frame) => {
+      frames[topic] = [...new Set([...(frames[topic] ?? []), frame])];
+    };
     for await (const message of reader.readMessages()) {
       const channel = reader.channelsById.get(message.channelId);
       const schema = reader.schemasById.get(channel.schemaId);
@@ -58,9 +62,13 @@ async function main(path) {
         }
       } else if (schema.name === 'sensor_msgs/msg/PointCloud2') {
         clouds.push([channel.topic, stampNs(decoded.header.stamp), decoded.header.frame_id]);
+      } else if (schema.name === 'geometry_msgs/msg/PoseArray') {
+        seeFrame(channel.topic, decoded.header.frame_id);
+      } else if (schema.name === 'visualization_msgs/msg/MarkerArray') {
+        decoded.markers.forEach((marker) => seeFrame(channel.topic, marker.header.frame_id));
       }
     }
-    process.stdout.write(JSON.stringify({ counts, transforms, clouds }) + '\n');
+    process.stdout.write(JSON.stringify({ counts, transforms, clouds, frames }) + '\n');
   } finally {
     await handle.close();
   }

@@ -57,6 +57,7 @@ def check_readers(path: Path) -> None:
         assert decoded['counts'] == ours, reader.__name__
         assert len(decoded['clouds']) == ROBOTS * 4 * ours['/clock'], reader.__name__
         assert clouds_without_a_transform_to_the_arena(decoded) == [], reader.__name__
+        assert decoded['frames'] == {'/arena/markers': ['arena'], '/tracking/poses': ['arena']}
 
 
 def test_every_message_of_a_batch_recording_decodes_in_foxglove_and_rosbags(tmp_path):

@@ -53,10 +53,11 @@ def test_another_reader_decodes_every_message_of_every_topic(recording, reader):
 
 @pytest.mark.parametrize('reader', [foxglove_decoded, rosbags_decoded],
                          ids=['foxglove', 'rosbags'])
-def test_every_cloud_has_a_transform_to_the_arena_at_its_stamp(recording, reader):
+def test_every_cloud_has_a_transform_to_the_arena_and_the_rest_is_in_it(recording, reader):
     decoded = reader(recording)
     assert len(decoded['clouds']) == STEPS * ROBOTS * 4
     assert clouds_without_a_transform_to_the_arena(decoded) == []
+    assert decoded['frames'] == {'/arena/markers': ['arena'], '/tracking/poses': ['arena']}
 
 
 def test_channels_carry_qos_and_type_hash_as_rosbag2_writes_them(recording):

@@ -27,7 +27,8 @@ def foxglove_decoded(path: Path) -> dict:
 
     Returns:
         {'counts': {topic: messages}, 'transforms': [[stamp_ns, parent, child]...],
-         'clouds': [[topic, stamp_ns, frame]...]}, stamps as decimal strings.
+         'clouds': [[topic, stamp_ns, frame]...], 'frames': {topic: [frame...]}} (the frames
+        of the poses and markers), stamps as decimal strings.
     """
     result = subprocess.run([str(NODE), str(FOXGLOVE / 'decode.mjs'), str(path)], cwd=FOXGLOVE,
                             capture_output=True, text=True, timeout=120)
@@ -47,6 +48,7 @@ def rosbags_decoded(path: Path) -> dict:
     """
     counts: Counter[str] = Counter()
     transforms, clouds = [], []
+    frames: dict[str, set[str]] = {}
     with AnyReader([Path(path)], default_typestore=get_typestore(Stores.EMPTY)) as reader:
         for connection, _, raw in reader.messages():
             message = reader.deserialize(raw, connection.msgtype)
@@ -57,7 +59,13 @@ def rosbags_decoded(path: Path) -> dict:
             elif connection.msgtype == 'sensor_msgs/msg/PointCloud2':
                 clouds.append([connection.topic, _stamp_ns(message.header.stamp),
                                message.header.frame_id])
-    return {'counts': dict(counts), 'transforms': transforms, 'clouds': clouds}
+            elif connection.msgtype == 'geometry_msgs/msg/PoseArray':
+                frames.setdefault(connection.topic, set()).add(message.header.frame_id)
+            elif connection.msgtype == 'visualization_msgs/msg/MarkerArray':
+                frames.setdefault(connection.topic, set()).update(
+                    marker.header.frame_id for marker in message.markers)
+    return {'counts': dict(counts), 'transforms': transforms, 'clouds': clouds,
+            'frames': {topic: sorted(found) for topic, found in frames.items()}}
 
 
 def clouds_without_a_transform_to_the_arena(decoded: dict) -> list[list[str]]:
