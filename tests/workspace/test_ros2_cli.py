@@ -1,4 +1,4 @@
-"""The `ros2` stand-in resolves through the ament index and behaves as ros2cli's run and pkg."""
+"""The `ros2` stand-in resolves through the ament index as ros2cli does: run, pkg, topic echo."""
 
 from __future__ import annotations
 
@@ -168,3 +168,15 @@ def test_a_stand_in_killed_outright_takes_the_executable_with_it(echo_package):
         time.sleep(0.05)
     assert not Path(f'/proc/{child}').exists() or 'Z' in (
         Path(f'/proc/{child}/stat').read_text().split()[2])
+
+
+def test_topic_echo_is_the_suite_s_echo():
+    result = ros2('topic', 'echo', '/tf', '--once')
+    assert result.returncode == 2
+    assert result.stderr.startswith('echo: /tf is recorded, not live')
+
+
+def test_a_topic_verb_other_than_echo_is_one_line_and_a_failure():
+    result = ros2('topic', 'list')
+    assert result.returncode == 1
+    assert result.stderr.splitlines()[0] == "only 'ros2 topic echo' is in this stand-in"
