@@ -68,7 +68,13 @@ class Controller(Protocol):
         """
 
 
-def _check_seeds(seeds: Sequence[int], num_episodes: int) -> NDArray[np.uint64]:
+def checked_seeds(seeds: Sequence[int], num_episodes: int) -> NDArray[np.uint64]:
+    """Return B episode seeds as (B,) uint64, checked as `Controller.reset` documents.
+
+    Raises:
+        ControllerError: on a number of seeds other than `num_episodes`.
+        SeedError: on a seed that is not an integer in [0, 2**64 - 1].
+    """
     values = list(seeds)
     if len(values) != num_episodes:
         raise ControllerError(f'seeds: expected {num_episodes} (one per episode), '
@@ -77,7 +83,12 @@ def _check_seeds(seeds: Sequence[int], num_episodes: int) -> NDArray[np.uint64]:
     return np.array(checked, dtype=np.uint64)
 
 
-def _check_ids(robot_ids: ArrayLike | None, shape: tuple[int, int]) -> IntArray:
+def checked_ids(robot_ids: ArrayLike | None, shape: tuple[int, int]) -> IntArray:
+    """Return the robot ids of `Controller.reset` as a (B, N) int64 copy (`arange(N)` by default).
+
+    Raises:
+        ControllerError: on ids that do not broadcast to `shape` or are negative.
+    """
     ids = np.arange(shape[1]) if robot_ids is None else robot_ids
     try:
         checked = check_robot_ids(ids, *shape)
@@ -88,7 +99,24 @@ def _check_ids(robot_ids: ArrayLike | None, shape: tuple[int, int]) -> IntArray:
     return np.array(checked, dtype=np.int64)  # a copy: never a view of the caller's ids
 
 
-def _check_step(readings: SensorReadings, step: int, expected: tuple[int, int]) -> None:
+def checked_num_robots(num_robots: int) -> int:
+    """Return N, the robots per episode of a controller, checked as an integer >= 1.
+
+    Raises:
+        ControllerError: on anything else.
+    """
+    if isinstance(num_robots, bool) or not isinstance(num_robots, numbers.Integral) \
+            or num_robots < 1:
+        raise ControllerError(f'num_robots: expected an integer >= 1, got {num_robots!r}')
+    return int(num_robots)
+
+
+def check_step(readings: SensorReadings, step: int, expected: tuple[int, int]) -> None:
+    """Check the arguments of `Controller.step` against a controller of (B, N) = `expected`.
+
+    Raises:
+        ControllerError: on a step that is not an integer >= 0, or readings of another shape.
+    """
     if isinstance(step, bool) or not isinstance(step, numbers.Integral) or step < 0:
         raise ControllerError(f'step: expected an integer >= 0, got {step!r}')
     if (readings.num_episodes, readings.num_robots) != expected:
@@ -106,10 +134,8 @@ class BatchController:
     """
 
     def __init__(self, executor: Executor, profile: ModuleProfile, num_robots: int) -> None:
-        if isinstance(num_robots, bool) or not isinstance(num_robots, numbers.Integral) \
-                or num_robots < 1:
-            raise ControllerError(f'num_robots: expected an integer >= 1, got {num_robots!r}')
-        self._executor, self._profile, self._num_robots = executor, profile, int(num_robots)
+        self._executor, self._profile = executor, profile
+        self._num_robots = checked_num_robots(num_robots)
         self._episode: tuple[EpisodeKeys, IntArray, InputState, object] | None
         self._episode = None
 
@@ -146,10 +172,10 @@ class BatchController:
             SeedError: on a seed that is not an integer in [0, 2**64 - 1].
         """
         shape = (self.num_episodes, self.num_robots)
-        checked_seeds = _check_seeds(seeds, shape[0])
-        checked_ids = _check_ids(robot_ids, shape)
-        keys = EpisodeKeys.of(checked_seeds, checked_ids, self._executor.streams)
-        self._episode = (keys, checked_ids, initial_input_state(*shape),
+        seed_values = checked_seeds(seeds, shape[0])
+        ids = checked_ids(robot_ids, shape)
+        keys = EpisodeKeys.of(seed_values, ids, self._executor.streams)
+        self._episode = (keys, ids, initial_input_state(*shape),
                          self._executor.initial_state(shape[1]))
 
     def step(self, readings: SensorReadings, step: int) -> WheelCommand:
@@ -159,7 +185,7 @@ class BatchController:
             ControllerError: before `reset`, on readings of another (B, N) shape, or on a
                 step that is not an integer >= 0.
         """
-        _check_step(readings, step, (self.num_episodes, self.num_robots))
+        check_step(readings, step, (self.num_episodes, self.num_robots))
         keys, ids, input_state, state = self._started()
         inputs, input_state = process_readings(readings, input_state, ids)
         self._episode = (keys, ids, input_state, state)
@@ -256,12 +282,11 @@ class MixedController:
 
     def reset(self, seeds: Sequence[int], robot_ids: ArrayLike | None = None) -> None:
         """Start new episodes; see `BatchController.reset`."""
-        checked_seeds = _check_seeds(seeds, self.num_episodes)
-        checked_ids = _check_ids(robot_ids, self._shape)
+        seed_values = checked_seeds(seeds, self.num_episodes)
+        ids = checked_ids(robot_ids, self._shape)
         for episodes, controller in self._groups:
-            controller.reset([int(seed) for seed in checked_seeds[episodes]],
-                             checked_ids[episodes])
-        self._inputs = (checked_ids, initial_input_state(*self._shape))
+            controller.reset([int(seed) for seed in seed_values[episodes]], ids[episodes])
+        self._inputs = (ids, initial_input_state(*self._shape))
 
     def step(self, readings: SensorReadings, step: int) -> WheelCommand:
         """Return the wheel command for this step; see `BatchController.step`.
@@ -269,7 +294,7 @@ class MixedController:
         The input processing runs once over the whole batch (it is elementwise over robots),
         then each kind's controller runs on its episodes' inputs.
         """
-        _check_step(readings, step, self._shape)
+        check_step(readings, step, self._shape)
         if self._inputs is None:
             raise ControllerError('step: call reset(seeds) first')
         ids, input_state = self._inputs
@@ -317,15 +342,35 @@ def make_controller(software: Sequence[ControlSoftware], profile_name: str = DEF
         CatalogueError: on an unknown profile name.
         ControllerError: on a number of robots that is not an integer >= 1.
     """
-    batch = list(software)
     profile = profile_by_name(profile_name)
+    groups = executors_by_kind(software)
+    if len(groups) == 1:
+        return BatchController(groups[0][1], profile, num_robots)
+    return MixedController([(episodes, BatchController(executor, profile, num_robots))
+                            for episodes, executor in groups], len(software), num_robots)
+
+
+def executors_by_kind(software: Sequence[ControlSoftware]) -> list[tuple[IntArray, Executor]]:
+    """Compile a batch of control software into one executor per kind of software in it.
+
+    Args:
+        software: B control software, one per episode.
+
+    Returns:
+        (episodes, executor) per kind, in order of first appearance: the (K,) int64 indices
+        of the episodes of that kind, increasing, and the executor of their compiled batch
+        (`kinds.executor_for`). A batch of one kind gives one pair of all B episodes.
+
+    Raises:
+        CompileError: on an empty batch or an entry that is not control software.
+    """
+    batch = list(software)
     kinds = [type(item) for item in batch]
     known = all(isinstance(item, SOFTWARE_KINDS) for item in batch)
     if len(set(kinds)) <= 1 or not known:
-        return BatchController(executor_for(batch), profile, num_robots)
+        return [(np.arange(len(batch), dtype=np.int64), executor_for(batch))]
     groups = []
     for kind in dict.fromkeys(kinds):
         episodes = np.array([b for b, k in enumerate(kinds) if k is kind], dtype=np.int64)
-        executor = executor_for([batch[b] for b in episodes])
-        groups.append((episodes, BatchController(executor, profile, num_robots)))
-    return MixedController(groups, len(batch), num_robots)
+        groups.append((episodes, executor_for([batch[b] for b in episodes])))
+    return groups
