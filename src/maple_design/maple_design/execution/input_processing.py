@@ -1,0 +1,157 @@
+"""RM1.2's processing of `maple_controller.input_processing`, compiled, for one robot at a time.
+
+`robot_inputs` equals `process_readings` for one robot, bit for bit: the vector sums and the
+message buffer add in `numpy_order_sum`'s order (`jit.ordered_sum`), the counts are exact.
+The state it keeps is the same as `InputState`'s, robot-major: (B, N, 5, 2) ground counts
+and the (B, N, 11, 2) message buffer, oldest first, updated in place.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from maple_controller.input_processing import (
+    FLOOR_BLACK,
+    FLOOR_GRAY,
+    FLOOR_WHITE,
+    GROUND_BLACK_BELOW,
+    GROUND_HISTORY_STEPS,
+    GROUND_MAJORITY_ABOVE,
+    GROUND_WHITE_ABOVE,
+    LIGHT_THRESHOLD,
+    PROXIMITY_MAX_VALUE,
+    RAB_BUFFER_STEPS,
+)
+from maple_controller.polar import unit_vectors
+from maple_controller.reference_model import LABEL_ANGLES_RAD, SensorReadings
+from maple_design.execution.jit import compiled, ordered_sum
+from maple_design.execution.modules import (
+    ATTRACTION_X_INPUT,
+    ATTRACTION_Y_INPUT,
+    FLOOR_INPUT,
+    LIGHT_ANGLE_INPUT,
+    LIGHT_VALUE_INPUT,
+    NEIGHBOUR_COUNT_INPUT,
+    PROXIMITY_ANGLE_INPUT,
+    PROXIMITY_VALUE_INPUT,
+)
+
+FloatArray = NDArray[np.float64]
+ReadingArrays = tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_], FloatArray,
+                      FloatArray]
+"""The fields of `SensorReadings`, in `READINGS_FIELDS` order, as the kernels take them."""
+
+
+def label_units() -> FloatArray:
+    """Return (8, 2) the [cos, sin] of the label angles, as `input_processing` computes them."""
+    return np.ascontiguousarray(unit_vectors(LABEL_ANGLES_RAD))
+
+
+def reading_arrays(readings: SensorReadings) -> ReadingArrays:
+    """Return the arrays of one step's readings, as the kernels take them."""
+    return (readings.proximity, readings.light, readings.ground, readings.rab_received,
+            readings.rab_range_cm, readings.rab_bearing_rad)
+
+
+def initial_histories(num_episodes: int, num_robots: int) -> tuple[FloatArray, FloatArray]:
+    """Return the (B, N, 5, 2) ground counts and (B, N, 11, 2) message buffer of new robots."""
+    return (np.zeros((num_episodes, num_robots, GROUND_HISTORY_STEPS, 2)),
+            np.zeros((num_episodes, num_robots, RAB_BUFFER_STEPS, 2)))
+
+
+@compiled
+def _vector_sum(values: FloatArray, units: FloatArray, terms: FloatArray
+                ) -> tuple[float, float]:
+    """Return `polar.vector_sum` of one robot's (K,) readings (`terms`: (2, >= K) scratch)."""
+    count = values.size
+    for k in range(count):
+        terms[0, k] = values[k] * units[k, 0]
+        terms[1, k] = values[k] * units[k, 1]
+    return ordered_sum(terms[0, :count]), ordered_sum(terms[1, :count])
+
+
+@compiled
+def _floor(ground: FloatArray, history: FloatArray) -> float:
+    """Push one robot's ground counts into its (5, 2) buffer; return the majority floor."""
+    for slot in range(history.shape[0] - 1):
+        history[slot, 0], history[slot, 1] = history[slot + 1, 0], history[slot + 1, 1]
+    black, white = 0.0, 0.0
+    for k in range(ground.size):
+        black += 1.0 if ground[k] < GROUND_BLACK_BELOW else 0.0
+        white += 1.0 if ground[k] > GROUND_WHITE_ABOVE else 0.0
+    history[-1, 0], history[-1, 1] = black, white
+    black, white = 0.0, 0.0
+    for slot in range(history.shape[0]):
+        black, white = black + history[slot, 0], white + history[slot, 1]
+    if black > GROUND_MAJORITY_ABOVE:
+        return FLOOR_BLACK
+    return FLOOR_WHITE if white > GROUND_MAJORITY_ABOVE else FLOOR_GRAY
+
+
+@compiled
+def _messages(received: NDArray[np.bool_], range_cm: FloatArray, bearing: FloatArray,
+              robot_id: int, history: FloatArray, terms: FloatArray) -> float:
+    """Push one robot's messages into its (11, 2) buffer; return its neighbour count.
+
+    As `input_processing.step_messages`: a message of its own id, or with bearing exactly 0,
+    is dropped; the others add (1 / (1 + range_cm), bearing) in sender order.
+    """
+    count = 0.0
+    for j in range(received.size):
+        terms[0, j], terms[1, j] = 0.0, 0.0
+        if received[j]:
+            kept = j != robot_id and bearing[j] != 0.0
+            count += 1.0 if kept else 0.0
+            weight = 1.0 / (1.0 + range_cm[j]) if kept else 0.0
+            terms[0, j] = weight * math.cos(bearing[j])
+            terms[1, j] = weight * math.sin(bearing[j])
+    for slot in range(history.shape[0] - 1):
+        history[slot, 0], history[slot, 1] = history[slot + 1, 0], history[slot + 1, 1]
+    history[-1, 0] = ordered_sum(terms[0, :received.size])
+    history[-1, 1] = ordered_sum(terms[1, :received.size])
+    return count
+
+
+@compiled
+def _polar(x: float, y: float) -> tuple[float, float]:
+    """Return `polar.to_polar` of one vector: length and angle (rad)."""
+    return math.sqrt(x * x + y * y), math.atan2(y, x)
+
+
+@compiled
+def robot_inputs(readings: ReadingArrays, robot_id: int, b: int, i: int,
+                 ground_history: FloatArray, rab_history: FloatArray, units: FloatArray,
+                 terms: FloatArray, inputs: FloatArray) -> None:
+    """Write robot (b, i)'s module inputs of this step and update its buffers in place.
+
+    Args:
+        readings: this step's readings (`reading_arrays`).
+        robot_id: the robot's id, its index on the sender axis.
+        b: the robot's episode in the readings and buffers.
+        i: the robot.
+        ground_history: (B, N, 5, 2) ground counts, oldest first.
+        rab_history: (B, N, 11, 2) message buffer, oldest first.
+        units: (8, 2) `label_units`.
+        terms: (2, >= max(8, S)) scratch.
+        inputs: (8,) out, the robot's module inputs (`modules.*_INPUT`).
+    """
+    proximity, light, ground, received, range_cm, bearing = readings
+    length, angle = _polar(*_vector_sum(proximity[b, i], units, terms))
+    inputs[PROXIMITY_VALUE_INPUT] = PROXIMITY_MAX_VALUE if length > PROXIMITY_MAX_VALUE \
+        else length
+    inputs[PROXIMITY_ANGLE_INPUT] = angle
+    seen = False
+    for k in range(light.shape[2]):
+        seen = seen or light[b, i, k] > LIGHT_THRESHOLD
+    light_x, light_y = _vector_sum(light[b, i], units, terms)
+    inputs[LIGHT_VALUE_INPUT] = 1.0 if seen else 0.0
+    inputs[LIGHT_ANGLE_INPUT] = math.atan2(light_y, light_x) if seen else 0.0
+    inputs[FLOOR_INPUT] = _floor(ground[b, i], ground_history[b, i])
+    history = rab_history[b, i]
+    inputs[NEIGHBOUR_COUNT_INPUT] = _messages(received[b, i], range_cm[b, i], bearing[b, i],
+                                              robot_id, history, terms)
+    inputs[ATTRACTION_X_INPUT] = ordered_sum(history[:, 0])
+    inputs[ATTRACTION_Y_INPUT] = ordered_sum(history[:, 1])
