@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import ast
 from pathlib import Path
+import subprocess
+import sys
 
 import pytest
 
@@ -72,3 +74,36 @@ def test_the_boundary_check_sees_a_violation(tmp_path):
     module = tmp_path / 'core.py'
     module.write_text('import numpy as np\nfrom rclpy.node import Node\nimport std_msgs.msg\n')
     assert [m for m in imported_modules(module) if is_ros(m)] == ['rclpy.node', 'std_msgs.msg']
+
+
+ROBOT_FREE_OF = 'numba'
+"""The robot runs maple_controller on its own small computer: no compiler there (issue 23)."""
+
+IMPORTS_OF_A_PACKAGE = '''
+import importlib, pkgutil, sys
+package = importlib.import_module(sys.argv[1])
+for module in pkgutil.walk_packages(package.__path__, package.__name__ + '.'):
+    importlib.import_module(module.name)
+print(sorted({name.split('.')[0] for name in sys.modules}))
+'''
+
+
+def modules_loaded_by_importing(package: str) -> list[str]:
+    """Every top-level module loaded by importing every module of `package`, in a new process."""
+    result = subprocess.run([sys.executable, '-c', IMPORTS_OF_A_PACKAGE, package],
+                            capture_output=True, text=True, check=True)
+    return ast.literal_eval(result.stdout.strip().splitlines()[-1])
+
+
+def test_no_module_of_maple_controller_imports_numba_directly():
+    offending = [str(path) for path in python_modules('maple_controller')
+                 if any(m.split('.')[0] == ROBOT_FREE_OF for m in imported_modules(path))]
+    assert not offending, f'the robot runs these, which import {ROBOT_FREE_OF}: {offending}'
+
+
+def test_importing_all_of_maple_controller_loads_no_numba_even_indirectly():
+    assert ROBOT_FREE_OF not in modules_loaded_by_importing('maple_controller')
+
+
+def test_the_numba_check_sees_a_package_that_loads_it():
+    assert ROBOT_FREE_OF in modules_loaded_by_importing('maple_design.execution')
