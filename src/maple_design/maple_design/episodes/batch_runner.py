@@ -1,9 +1,11 @@
 """The fast path: B episodes of N robots stepped together, in one process (DESIGN.md).
 
-Simulation, control software and scoring all work on (B, N) arrays; nothing loops over
-robots. Each step: the robots sense, their control software answers with wheel commands, the
-physics moves them, and the overhead camera scores the new poses (steps 1..T, as the tracker
-does), so a batch episode and a graph episode give the same score.
+Simulation and scoring work on (B, N) arrays; the control software runs in compiled kernels
+(`execution.controller.make_design_controller`, equal bit for bit to the robot's numpy
+controller, which the graph path runs). Each step: the robots sense, their control software
+answers with wheel commands, the physics moves them, and the overhead camera scores the new
+poses (steps 1..T, as the tracker does), so a batch episode and a graph episode give the
+same score.
 """
 
 from __future__ import annotations
@@ -12,11 +14,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from maple_controller.execution.controller import make_controller
 from maple_controller.software.automode_string import parse_software
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.observer import StepObserver
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
+from maple_design.execution.controller import make_design_controller
 from maple_sim.arena.mission import Mission
 from maple_sim.simulation import BatchSimulation
 from maple_tracking.objectives import objective_for
@@ -68,8 +70,8 @@ def run_batch(specs: Sequence[EpisodeSpec],
     missions = [cached_mission(spec.mission) for spec in specs]
     _check_batch(specs, missions)
     seeds = [spec.seed for spec in specs]
-    controller = make_controller([parse_software(spec.software) for spec in specs],
-                                 specs[0].profile, num_robots=missions[0].num_robots)
+    controller = make_design_controller([parse_software(spec.software) for spec in specs],
+                                        specs[0].profile, num_robots=missions[0].num_robots)
     try:
         simulation = BatchSimulation(substeps=specs[0].substeps)
     except ValueError as error:
