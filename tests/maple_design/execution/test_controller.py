@@ -123,7 +123,7 @@ def test_the_compiled_controller_is_used_wrongly_as_the_numpy_one_is():
 
 def simulated_equality(method: str, profile: str, mission_name: str, steps: int) -> None:
     """Drive a simulation with the numpy controller; the compiled one must answer alike."""
-    software = sampled_software(method, 3, seed=101)
+    software = sampled_software(method, 6 if steps > 100 else 3, seed=101)
     mission = cached_mission(mission_name)
     seeds = [1000 + b for b in range(len(software))]
     simulation = BatchSimulation(substeps=2)
