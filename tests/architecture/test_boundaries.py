@@ -79,13 +79,13 @@ def test_the_boundary_check_sees_a_violation(tmp_path):
 ROBOT_FREE_OF = 'numba'
 """The robot runs maple_controller on its own small computer: no compiler there (issue 23)."""
 
-IMPORTS_OF_A_PACKAGE = '''
+IMPORTS_OF_A_PACKAGE = """
 import importlib, pkgutil, sys
 package = importlib.import_module(sys.argv[1])
 for module in pkgutil.walk_packages(package.__path__, package.__name__ + '.'):
     importlib.import_module(module.name)
 print(sorted({name.split('.')[0] for name in sys.modules}))
-'''
+"""
 
 
 def modules_loaded_by_importing(package: str) -> list[str]:
