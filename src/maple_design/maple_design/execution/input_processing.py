@@ -26,7 +26,7 @@ from maple_controller.input_processing import (
     RAB_BUFFER_STEPS,
 )
 from maple_controller.polar import unit_vectors
-from maple_controller.reference_model import LABEL_ANGLES_RAD, SensorReadings
+from maple_controller.reference_model import LABEL_ANGLES_RAD, NUM_PROXIMITY, SensorReadings
 from maple_design.execution.jit import compiled, ordered_sum
 from maple_design.execution.modules import (
     ATTRACTION_X_INPUT,
@@ -35,6 +35,7 @@ from maple_design.execution.modules import (
     LIGHT_ANGLE_INPUT,
     LIGHT_VALUE_INPUT,
     NEIGHBOUR_COUNT_INPUT,
+    NUM_MODULE_INPUTS,
     PROXIMITY_ANGLE_INPUT,
     PROXIMITY_VALUE_INPUT,
 )
@@ -60,6 +61,13 @@ def initial_histories(num_episodes: int, num_robots: int) -> tuple[FloatArray, F
     """Return the (B, N, 5, 2) ground counts and (B, N, 11, 2) message buffer of new robots."""
     return (np.zeros((num_episodes, num_robots, GROUND_HISTORY_STEPS, 2)),
             np.zeros((num_episodes, num_robots, RAB_BUFFER_STEPS, 2)))
+
+
+@compiled
+def input_scratch(readings: ReadingArrays) -> tuple[FloatArray, FloatArray]:
+    """Return the scratch `robot_inputs` writes: (2, max(8, S)) terms and (8,) inputs."""
+    return (np.empty((2, max(NUM_PROXIMITY, readings[3].shape[2]))),
+            np.empty(NUM_MODULE_INPUTS))
 
 
 @compiled

@@ -15,7 +15,12 @@ from numpy.typing import NDArray
 from maple_controller.execution.networks.step import PROJECTION_ANGLES_RAD
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
 from maple_controller.software.neural_network import NUM_INPUTS
-from maple_design.execution.input_processing import FloatArray, ReadingArrays, robot_inputs
+from maple_design.execution.input_processing import (
+    FloatArray,
+    input_scratch,
+    ReadingArrays,
+    robot_inputs,
+)
 from maple_design.execution.jit import compiled
 from maple_design.execution.modules import (
     ATTRACTION_X_INPUT,
@@ -85,8 +90,7 @@ def step_networks(readings: ReadingArrays, robot_ids: IntArray, episodes: IntArr
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """
     input_weights, biases, projections = tables
-    terms = np.empty((2, max(8, readings[3].shape[2])))
-    inputs = np.empty(8)
+    terms, inputs = input_scratch(readings)
     network_input = np.empty(NUM_INPUTS)
     for k in range(episodes.size):
         b = episodes[k]

@@ -15,7 +15,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maple_controller.software.state_machine import MAX_TRANSITIONS
-from maple_design.execution.input_processing import FloatArray, ReadingArrays, robot_inputs
+from maple_design.execution.input_processing import (
+    FloatArray,
+    input_scratch,
+    ReadingArrays,
+    robot_inputs,
+)
 from maple_design.execution.jit import compiled, step_key, uniform_from_step_key
 from maple_design.execution.modules import fires, ProfileValues, run_behaviour
 
@@ -81,8 +86,7 @@ def step_state_machines(readings: ReadingArrays, robot_ids: IntArray, episodes: 
         state: (current, entering, turn_steps_left, turn_left), each (K, N), in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """
-    terms = np.empty((2, max(8, readings[3].shape[2])))
-    inputs = np.empty(8)
+    terms, inputs = input_scratch(readings)
     for k in range(episodes.size):
         b = episodes[k]
         for i in range(robot_ids.shape[1]):

@@ -16,7 +16,12 @@ from numpy.typing import NDArray
 
 from maple_controller.execution.trees.compile import CompiledTrees
 from maple_controller.software.behaviour_tree import NodeStatus, NodeType
-from maple_design.execution.input_processing import FloatArray, ReadingArrays, robot_inputs
+from maple_design.execution.input_processing import (
+    FloatArray,
+    input_scratch,
+    ReadingArrays,
+    robot_inputs,
+)
 from maple_design.execution.jit import compiled, step_key, uniform_from_step_key
 from maple_design.execution.modules import fires, ProfileValues, run_behaviour
 
@@ -88,8 +93,7 @@ def step_maple_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: Int
             updated in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """
-    terms = np.empty((2, max(8, readings[3].shape[2])))
-    inputs = np.empty(8)
+    terms, inputs = input_scratch(readings)
     for k in range(episodes.size):
         b = episodes[k]
         for i in range(robot_ids.shape[1]):
@@ -204,8 +208,7 @@ def step_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: IntArray,
         state: (memory, turn_steps_left, turn_left), each (K, M + 1, N), updated in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """
-    terms = np.empty((2, max(8, readings[3].shape[2])))
-    inputs = np.empty(8)
+    terms, inputs = input_scratch(readings)
     stack = np.empty((2, tables[0].shape[1]), dtype=np.int64)
     for k in range(episodes.size):
         b = episodes[k]
