@@ -16,6 +16,7 @@ import pytest
 from maple_controller.execution.controller import ControllerError, make_controller
 from maple_controller.execution.tables import CompileError
 from maple_controller.modules.catalogue import CatalogueError, PROFILES
+from maple_controller.reference_model import READINGS_FIELDS, SensorReadings
 from maple_controller.software.neural_network import NeuralNetwork
 from maple_design.episodes.missions import cached_mission
 from maple_design.execution.controller import CompiledController, make_design_controller
@@ -86,6 +87,15 @@ def test_robots_with_their_own_ids_give_the_numpy_commands():
     sequence = synthetic_readings(9, 3, 4, 40)
     ids = np.array([[3, 0, 2, 1], [1, 2, 3, 0], [0, 1, 2, 3]])
     assert_same_commands(software, 'automode', sequence, [1, 2, 3], ids)
+
+
+def test_a_robot_driven_alone_with_its_id_gives_the_numpy_commands():
+    # As a controller node drives it: B = N = 1, the swarm's S senders on the message axis.
+    software = sampled_software('maple-sp', 1, seed=6)
+    sequence = [SensorReadings(**{field: getattr(readings, field)[:1, 2:3]
+                                  for field in READINGS_FIELDS})
+                for readings in synthetic_readings(5, 1, 5, 40)]
+    assert_same_commands(software, 'automode-bt-2018', sequence, [77], np.array([[2]]))
 
 
 def test_a_reset_starts_the_episodes_afresh():

@@ -14,6 +14,7 @@ from maple_controller.modules.behaviours import BehaviourState, run_behaviours_b
 from maple_controller.modules.catalogue import Behaviour, Condition, PROFILES
 from maple_controller.modules.conditions import condition_probability as batched_probability
 from maple_controller.randomness import step_keys
+from maple_design.execution.jit import compiled
 from maple_design.execution.modules import condition_probability, profile_values, run_behaviour
 
 ANGLES = st.sampled_from([0.0, -0.0, math.pi, -math.pi, math.pi / 2, -math.pi / 2, 1e-300]) | \
@@ -79,3 +80,29 @@ def test_a_profile_is_given_to_the_kernels_without_none(profile):
     values = profile_values(profile)
     assert values.has_cos_floor == (profile.cos_floor is not None)
     assert values.obstacle_threshold == profile.obstacle_threshold
+
+
+
+@compiled
+def compiled_maths(x, y, out):
+    for k in range(x.size):
+        out[0, k], out[1, k] = math.cos(x[k]), math.sin(x[k])
+        out[2, k], out[3, k] = math.atan2(y[k], x[k]), math.exp(x[k])
+        out[4, k] = math.sqrt(abs(x[k]))
+
+
+def test_the_kernels_maths_are_numpys_to_the_last_bit():
+    # The kernels call cos, sin, atan2, exp and sqrt where the numpy controller calls numpy's:
+    # equal under the project's NPY_DISABLE_CPU_FEATURES (ros2_ws/env.sh), which keeps numpy
+    # off its AVX-512 kernels (numpy#23523).
+    rng = np.random.default_rng(23)
+    x = np.concatenate([rng.uniform(-2 * math.pi, 2 * math.pi, 200_000),
+                        rng.standard_normal(200_000) * 30.0, [0.0, -0.0, math.pi, -math.pi]])
+    y = rng.permutation(x)
+    expected = np.stack([np.cos(x), np.sin(x), np.arctan2(y, x), np.exp(x),
+                         np.sqrt(np.abs(x))])
+    out = np.empty_like(expected)
+    compiled_maths(x, y, out)
+    for name, row, want in zip(('cos', 'sin', 'atan2', 'exp', 'sqrt'), out, expected,
+                               strict=True):
+        assert row.tobytes() == want.tobytes(), name
