@@ -13,6 +13,7 @@ from maple_controller.input_processing import (
 )
 from maple_design.execution.input_processing import (
     initial_histories,
+    input_scratch,
     label_units,
     reading_arrays,
     robot_inputs,
@@ -24,7 +25,7 @@ def compiled_inputs(sequence, robot_ids):
     """(T, B, N, 8) module inputs of every step, robot by robot."""
     shape = (sequence[0].num_episodes, sequence[0].num_robots)
     histories = initial_histories(*shape)
-    terms = np.empty((2, max(8, sequence[0].num_senders)))
+    terms, _ = input_scratch(reading_arrays(sequence[0]))
     steps = np.empty((len(sequence), *shape, 8))
     for step, readings in enumerate(sequence):
         for b in range(shape[0]):

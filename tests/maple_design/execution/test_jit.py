@@ -9,7 +9,13 @@ import numpy as np
 
 from maple_controller.randomness import step_keys, uniform_from_step_keys
 from maple_controller.summation import numpy_order_sum
-from maple_design.execution.jit import ordered_sum, step_key, uniform_from_step_key
+from maple_design.execution.jit import (
+    compiled_sources,
+    ordered_sum,
+    source_digest,
+    step_key,
+    uniform_from_step_key,
+)
 
 KEYS = st.integers(0, 2**64 - 1)
 COUNTERS = st.integers(0, 2**40)
@@ -44,3 +50,19 @@ def test_sums_of_every_length_up_to_a_thousand_add_in_numpy_order():
 def test_negative_zeros_alone_sum_to_positive_zero():
     assert np.float64(ordered_sum(np.full(3, -0.0))).tobytes() == np.float64(0.0).tobytes()
     assert np.float64(ordered_sum(np.zeros(0))).tobytes() == np.float64(0.0).tobytes()
+
+
+def test_the_cache_stamp_covers_every_source_a_kernel_reads():
+    names = {(path.parent.name, path.name) for path in compiled_sources()}
+    assert {('execution', 'modules.py'), ('execution', 'trees.py'),
+            ('maple_controller', 'randomness.py'), ('modules', 'behaviours.py')} <= names
+
+
+def test_the_cache_stamp_changes_with_any_file(tmp_path):
+    files = [tmp_path / 'a.py', tmp_path / 'b.py']
+    for path in files:
+        path.write_text('x = 1\n')
+    before = source_digest(files)
+    files[1].write_text('x = 2\n')
+    assert source_digest(files) != before
+    assert source_digest(reversed(files)) == source_digest(files)

@@ -2,8 +2,9 @@
 
 `robot_inputs` equals `process_readings` for one robot, bit for bit: the vector sums and the
 message buffer add in `numpy_order_sum`'s order (`jit.ordered_sum`), the counts are exact.
-The state it keeps is the same as `InputState`'s, robot-major: (B, N, 5, 2) ground counts
-and the (B, N, 11, 2) message buffer, oldest first, updated in place.
+The state it keeps is the same as `InputState`'s, robot-major: (B, N, 2, 5) ground counts
+and the (B, N, 2, 11) message buffer, oldest first, updated in place. Robots are read and
+written by index, never through array views (a view per robot costs more than its sums).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from maple_controller.input_processing import (
 )
 from maple_controller.polar import unit_vectors
 from maple_controller.reference_model import LABEL_ANGLES_RAD, NUM_PROXIMITY, SensorReadings
-from maple_design.execution.jit import compiled, ordered_sum
+from maple_design.execution.jit import compiled, pairwise_sum
 from maple_design.execution.modules import (
     ATTRACTION_X_INPUT,
     ATTRACTION_Y_INPUT,
@@ -58,68 +59,86 @@ def reading_arrays(readings: SensorReadings) -> ReadingArrays:
 
 
 def initial_histories(num_episodes: int, num_robots: int) -> tuple[FloatArray, FloatArray]:
-    """Return the (B, N, 5, 2) ground counts and (B, N, 11, 2) message buffer of new robots."""
-    return (np.zeros((num_episodes, num_robots, GROUND_HISTORY_STEPS, 2)),
-            np.zeros((num_episodes, num_robots, RAB_BUFFER_STEPS, 2)))
+    """Return the (B, N, 2, 5) ground counts and (B, N, 2, 11) message buffer of new robots.
+
+    Component-major (black then white counts; forward then leftward attraction), each
+    buffer oldest first.
+    """
+    return (np.zeros((num_episodes, num_robots, 2, GROUND_HISTORY_STEPS)),
+            np.zeros((num_episodes, num_robots, 2, RAB_BUFFER_STEPS)))
 
 
 @compiled
 def input_scratch(readings: ReadingArrays) -> tuple[FloatArray, FloatArray]:
-    """Return the scratch `robot_inputs` writes: (2, max(8, S)) terms and (8,) inputs."""
-    return (np.empty((2, max(NUM_PROXIMITY, readings[3].shape[2]))),
+    """Return the scratch `robot_inputs` writes: (2 max(8, S),) terms and (8,) inputs."""
+    return (np.empty(2 * max(NUM_PROXIMITY, readings[3].shape[2])),
             np.empty(NUM_MODULE_INPUTS))
 
 
 @compiled
-def _vector_sum(values: FloatArray, units: FloatArray, terms: FloatArray
-                ) -> tuple[float, float]:
-    """Return `polar.vector_sum` of one robot's (K,) readings (`terms`: (2, >= K) scratch)."""
-    count = values.size
-    for k in range(count):
-        terms[0, k] = values[k] * units[k, 0]
-        terms[1, k] = values[k] * units[k, 1]
-    return ordered_sum(terms[0, :count]), ordered_sum(terms[1, :count])
+def _ordered_sum_at(values: FloatArray, start: int, count: int) -> float:
+    """Return `jit.ordered_sum(values[start:start + count])` without making a view."""
+    return pairwise_sum(values, start, count) + 0.0 if count else 0.0
 
 
 @compiled
-def _floor(ground: FloatArray, history: FloatArray) -> float:
-    """Push one robot's ground counts into its (5, 2) buffer; return the majority floor."""
-    for slot in range(history.shape[0] - 1):
-        history[slot, 0], history[slot, 1] = history[slot + 1, 0], history[slot + 1, 1]
+def _vector_sum(values: FloatArray, b: int, i: int, units: FloatArray, terms: FloatArray
+                ) -> tuple[float, float]:
+    """Return `polar.vector_sum` of robot (b, i)'s (B, N, K) readings (`terms`: scratch)."""
+    count, second = values.shape[2], terms.size // 2
+    for k in range(count):
+        terms[k] = values[b, i, k] * units[k, 0]
+        terms[second + k] = values[b, i, k] * units[k, 1]
+    return _ordered_sum_at(terms, 0, count), _ordered_sum_at(terms, second, count)
+
+
+@compiled
+def _push(history: FloatArray, b: int, i: int, first: float, second: float) -> None:
+    """Drop the oldest entry of robot (b, i)'s (B, N, 2, K) buffer and append (first, second)."""
+    last = history.shape[3] - 1
+    for component in range(2):
+        for slot in range(last):
+            history[b, i, component, slot] = history[b, i, component, slot + 1]
+    history[b, i, 0, last], history[b, i, 1, last] = first, second
+
+
+@compiled
+def _floor(ground: FloatArray, b: int, i: int, history: FloatArray) -> float:
+    """Push robot (b, i)'s ground counts into its buffer; return the majority floor."""
     black, white = 0.0, 0.0
-    for k in range(ground.size):
-        black += 1.0 if ground[k] < GROUND_BLACK_BELOW else 0.0
-        white += 1.0 if ground[k] > GROUND_WHITE_ABOVE else 0.0
-    history[-1, 0], history[-1, 1] = black, white
+    for k in range(ground.shape[2]):
+        black += 1.0 if ground[b, i, k] < GROUND_BLACK_BELOW else 0.0
+        white += 1.0 if ground[b, i, k] > GROUND_WHITE_ABOVE else 0.0
+    _push(history, b, i, black, white)
     black, white = 0.0, 0.0
-    for slot in range(history.shape[0]):
-        black, white = black + history[slot, 0], white + history[slot, 1]
+    for slot in range(history.shape[3]):
+        black, white = black + history[b, i, 0, slot], white + history[b, i, 1, slot]
     if black > GROUND_MAJORITY_ABOVE:
         return FLOOR_BLACK
     return FLOOR_WHITE if white > GROUND_MAJORITY_ABOVE else FLOOR_GRAY
 
 
 @compiled
-def _messages(received: NDArray[np.bool_], range_cm: FloatArray, bearing: FloatArray,
-              robot_id: int, history: FloatArray, terms: FloatArray) -> float:
-    """Push one robot's messages into its (11, 2) buffer; return its neighbour count.
+def _messages(readings: ReadingArrays, b: int, i: int, robot_id: int, history: FloatArray,
+              terms: FloatArray) -> float:
+    """Push robot (b, i)'s messages into its buffer; return its neighbour count.
 
     As `input_processing.step_messages`: a message of its own id, or with bearing exactly 0,
     is dropped; the others add (1 / (1 + range_cm), bearing) in sender order.
     """
+    received, range_cm, bearing = readings[3], readings[4], readings[5]
+    senders, second = received.shape[2], terms.size // 2
     count = 0.0
-    for j in range(received.size):
-        terms[0, j], terms[1, j] = 0.0, 0.0
-        if received[j]:
-            kept = j != robot_id and bearing[j] != 0.0
+    for j in range(senders):
+        terms[j], terms[second + j] = 0.0, 0.0
+        if received[b, i, j]:
+            kept = j != robot_id and bearing[b, i, j] != 0.0
             count += 1.0 if kept else 0.0
-            weight = 1.0 / (1.0 + range_cm[j]) if kept else 0.0
-            terms[0, j] = weight * math.cos(bearing[j])
-            terms[1, j] = weight * math.sin(bearing[j])
-    for slot in range(history.shape[0] - 1):
-        history[slot, 0], history[slot, 1] = history[slot + 1, 0], history[slot + 1, 1]
-    history[-1, 0] = ordered_sum(terms[0, :received.size])
-    history[-1, 1] = ordered_sum(terms[1, :received.size])
+            weight = 1.0 / (1.0 + range_cm[b, i, j]) if kept else 0.0
+            terms[j] = weight * math.cos(bearing[b, i, j])
+            terms[second + j] = weight * math.sin(bearing[b, i, j])
+    _push(history, b, i, _ordered_sum_at(terms, 0, senders),
+          _ordered_sum_at(terms, second, senders))
     return count
 
 
@@ -140,26 +159,27 @@ def robot_inputs(readings: ReadingArrays, robot_id: int, b: int, i: int,
         robot_id: the robot's id, its index on the sender axis.
         b: the robot's episode in the readings and buffers.
         i: the robot.
-        ground_history: (B, N, 5, 2) ground counts, oldest first.
-        rab_history: (B, N, 11, 2) message buffer, oldest first.
+        ground_history: (B, N, 2, 5) ground counts (`initial_histories`).
+        rab_history: (B, N, 2, 11) message buffer (`initial_histories`), C-contiguous.
         units: (8, 2) `label_units`.
-        terms: (2, >= max(8, S)) scratch.
+        terms: `input_scratch`'s terms.
         inputs: (8,) out, the robot's module inputs (`modules.*_INPUT`).
     """
-    proximity, light, ground, received, range_cm, bearing = readings
-    length, angle = _polar(*_vector_sum(proximity[b, i], units, terms))
+    proximity, light, ground = readings[0], readings[1], readings[2]
+    length, angle = _polar(*_vector_sum(proximity, b, i, units, terms))
     inputs[PROXIMITY_VALUE_INPUT] = PROXIMITY_MAX_VALUE if length > PROXIMITY_MAX_VALUE \
         else length
     inputs[PROXIMITY_ANGLE_INPUT] = angle
     seen = False
     for k in range(light.shape[2]):
         seen = seen or light[b, i, k] > LIGHT_THRESHOLD
-    light_x, light_y = _vector_sum(light[b, i], units, terms)
+    light_x, light_y = _vector_sum(light, b, i, units, terms)
     inputs[LIGHT_VALUE_INPUT] = 1.0 if seen else 0.0
     inputs[LIGHT_ANGLE_INPUT] = math.atan2(light_y, light_x) if seen else 0.0
-    inputs[FLOOR_INPUT] = _floor(ground[b, i], ground_history[b, i])
-    history = rab_history[b, i]
-    inputs[NEIGHBOUR_COUNT_INPUT] = _messages(received[b, i], range_cm[b, i], bearing[b, i],
-                                              robot_id, history, terms)
-    inputs[ATTRACTION_X_INPUT] = ordered_sum(history[:, 0])
-    inputs[ATTRACTION_Y_INPUT] = ordered_sum(history[:, 1])
+    inputs[FLOOR_INPUT] = _floor(ground, b, i, ground_history)
+    inputs[NEIGHBOUR_COUNT_INPUT] = _messages(readings, b, i, robot_id, rab_history, terms)
+    steps = rab_history.shape[3]
+    flat = rab_history.reshape(-1)
+    start = (b * rab_history.shape[1] + i) * 2 * steps
+    inputs[ATTRACTION_X_INPUT] = _ordered_sum_at(flat, start, steps)
+    inputs[ATTRACTION_Y_INPUT] = _ordered_sum_at(flat, start + steps, steps)

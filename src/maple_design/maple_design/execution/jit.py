@@ -10,15 +10,77 @@ runs it), which `tests/architecture/test_boundaries.py` checks.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+import functools
+import hashlib
+from pathlib import Path
+from typing import TypeVar
+
 import numba
+from numba.core import caching
 import numpy as np
 from numpy.typing import NDArray
 
+import maple_controller
 from maple_controller.randomness import GOLDEN, KEY_DRAW, KEY_STEP, MIX_1, MIX_2, TWO_TO_MINUS_53
 from maple_controller.summation import BLOCK_ENTRIES, LANES
 
-compiled = numba.njit(cache=True, nogil=True, error_model='numpy')
-"""Compile a kernel or a helper for the argument types it is called with (cached on disk)."""
+FunctionT = TypeVar('FunctionT', bound=Callable[..., object])
+
+
+def source_digest(paths: Iterable[Path]) -> bytes:
+    """Return the sha256 of the files' names and contents, in sorted order."""
+    digest = hashlib.sha256()
+    for path in sorted(paths):
+        digest.update(str(path).encode() + b'\0' + path.read_bytes())
+    return digest.digest()
+
+
+def compiled_sources() -> list[Path]:
+    """Every source a kernel's machine code depends on: this package's and maple_controller's.
+
+    Kernels call helpers of other modules and read maple_controller's constants at compile
+    time, while numba keys a cached kernel by its own file only.
+    """
+    packages = (Path(__file__).parent, Path(maple_controller.__file__).parent)
+    return [path for package in packages for path in package.rglob('*.py')]
+
+
+@functools.lru_cache(maxsize=1)
+def _stamp(files: tuple[tuple[Path, int, int], ...]) -> bytes:
+    """The digest of the files, recomputed only when one's size or time changes."""
+    return source_digest(path for path, _, _ in files)
+
+
+class _PackageStamp:
+    """A numba cache locator whose stamp is `compiled_sources`' digest, not one file's."""
+
+    def get_source_stamp(self) -> bytes:
+        files = tuple((path, path.stat().st_mtime_ns, path.stat().st_size)
+                      for path in compiled_sources())
+        return _stamp(files)
+
+
+class _PackageCacheImpl(caching.CompileResultCacheImpl):
+    _locator_classes = tuple(type(f'Package{locator.__name__}', (_PackageStamp, locator), {})
+                        for locator in (caching.UserProvidedCacheLocator,
+                                        caching.InTreeCacheLocator,
+                                        caching.UserWideCacheLocator))
+
+
+class _PackageFunctionCache(caching.FunctionCache):
+    _impl_class = _PackageCacheImpl
+
+
+def compiled(function: FunctionT) -> FunctionT:
+    """Compile a kernel or a helper for the argument types it is called with (cached on disk).
+
+    The cache is numba's, in `__pycache__` (or `NUMBA_CACHE_DIR`), invalidated whenever any
+    of `compiled_sources` changes (numba's own would go stale when a helper changes).
+    """
+    dispatcher = numba.njit(nogil=True, error_model='numpy')(function)
+    dispatcher._cache = _PackageFunctionCache(function)  # numba's enable_caching, re-keyed
+    return dispatcher
 
 
 def _splitmix_source(x: np.uint64) -> np.uint64:
