@@ -35,7 +35,7 @@ def test_a_draw_from_a_step_key_is_the_numpy_one(key, step, draw):
 @given(values=hnp.arrays(np.float64, st.integers(0, 600),
                          elements=st.floats(-1e6, 1e6, allow_subnormal=True)))
 def test_an_ordered_sum_adds_in_numpy_order(values):
-    assert np.float64(ordered_sum(values)).tobytes() == \
+    assert np.float64(ordered_sum(values, 0, values.size)).tobytes() == \
         np.float64(numpy_order_sum(values, 0)).tobytes()
 
 
@@ -43,13 +43,19 @@ def test_sums_of_every_length_up_to_a_thousand_add_in_numpy_order():
     rng = np.random.default_rng(3)
     for count in range(1025):
         values = rng.standard_normal(count) * 10.0 ** rng.integers(-8, 8, count)
-        assert np.float64(ordered_sum(values)).tobytes() == \
+        assert np.float64(ordered_sum(values, 0, values.size)).tobytes() == \
             np.float64(numpy_order_sum(values, 0)).tobytes(), count
 
 
+def test_a_sum_at_an_offset_adds_that_slice_alone():
+    values = np.arange(40.0) ** 1.5
+    assert np.float64(ordered_sum(values, 7, 20)).tobytes() == \
+        np.float64(numpy_order_sum(values[7:27], 0)).tobytes()
+
+
 def test_negative_zeros_alone_sum_to_positive_zero():
-    assert np.float64(ordered_sum(np.full(3, -0.0))).tobytes() == np.float64(0.0).tobytes()
-    assert np.float64(ordered_sum(np.zeros(0))).tobytes() == np.float64(0.0).tobytes()
+    assert np.float64(ordered_sum(np.full(3, -0.0), 0, 3)).tobytes() == np.float64(0.0).tobytes()
+    assert np.float64(ordered_sum(np.zeros(0), 0, 0)).tobytes() == np.float64(0.0).tobytes()
 
 
 def test_the_cache_stamp_covers_every_source_a_kernel_reads():

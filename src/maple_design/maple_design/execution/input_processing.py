@@ -28,7 +28,7 @@ from maple_controller.input_processing import (
 )
 from maple_controller.polar import unit_vectors
 from maple_controller.reference_model import LABEL_ANGLES_RAD, NUM_PROXIMITY, SensorReadings
-from maple_design.execution.jit import compiled, pairwise_sum
+from maple_design.execution.jit import compiled, ordered_sum
 from maple_design.execution.modules import (
     ATTRACTION_X_INPUT,
     ATTRACTION_Y_INPUT,
@@ -76,12 +76,6 @@ def input_scratch(readings: ReadingArrays) -> tuple[FloatArray, FloatArray]:
 
 
 @compiled
-def _ordered_sum_at(values: FloatArray, start: int, count: int) -> float:
-    """Return `jit.ordered_sum(values[start:start + count])` without making a view."""
-    return pairwise_sum(values, start, count) + 0.0 if count else 0.0
-
-
-@compiled
 def _vector_sum(values: FloatArray, b: int, i: int, units: FloatArray, terms: FloatArray
                 ) -> tuple[float, float]:
     """Return `polar.vector_sum` of robot (b, i)'s (B, N, K) readings (`terms`: scratch)."""
@@ -89,7 +83,7 @@ def _vector_sum(values: FloatArray, b: int, i: int, units: FloatArray, terms: Fl
     for k in range(count):
         terms[k] = values[b, i, k] * units[k, 0]
         terms[second + k] = values[b, i, k] * units[k, 1]
-    return _ordered_sum_at(terms, 0, count), _ordered_sum_at(terms, second, count)
+    return ordered_sum(terms, 0, count), ordered_sum(terms, second, count)
 
 
 @compiled
@@ -137,8 +131,8 @@ def _messages(readings: ReadingArrays, b: int, i: int, robot_id: int, history: F
             weight = 1.0 / (1.0 + range_cm[b, i, j]) if kept else 0.0
             terms[j] = weight * math.cos(bearing[b, i, j])
             terms[second + j] = weight * math.sin(bearing[b, i, j])
-    _push(history, b, i, _ordered_sum_at(terms, 0, senders),
-          _ordered_sum_at(terms, second, senders))
+    _push(history, b, i, ordered_sum(terms, 0, senders),
+          ordered_sum(terms, second, senders))
     return count
 
 
@@ -181,5 +175,5 @@ def robot_inputs(readings: ReadingArrays, robot_id: int, b: int, i: int,
     steps = rab_history.shape[3]
     flat = rab_history.reshape(-1)
     start = (b * rab_history.shape[1] + i) * 2 * steps
-    inputs[ATTRACTION_X_INPUT] = _ordered_sum_at(flat, start, steps)
-    inputs[ATTRACTION_Y_INPUT] = _ordered_sum_at(flat, start + steps, steps)
+    inputs[ATTRACTION_X_INPUT] = ordered_sum(flat, start, steps)
+    inputs[ATTRACTION_Y_INPUT] = ordered_sum(flat, start + steps, steps)

@@ -182,11 +182,13 @@ def _pairwise_sum_source(values: NDArray[np.float64], start: int, count: int) ->
 pairwise_sum = compiled(_pairwise_sum_source)
 
 
-def _ordered_sum_source(values: NDArray[np.float64]) -> float:
-    """Return the (K,) values added up as `summation.numpy_order_sum` adds an axis of K."""
-    if values.size == 0:
-        return 0.0
-    return pairwise_sum(values, 0, values.size) + 0.0
+def _ordered_sum_source(values: NDArray[np.float64], start: int, count: int) -> float:
+    """Return values[start:start + count] added as `summation.numpy_order_sum` adds an axis.
+
+    By offsets into a 1-D array rather than a view of it: a view per robot costs more than
+    the sum.
+    """
+    return pairwise_sum(values, start, count) + 0.0 if count else 0.0
 
 
 ordered_sum = compiled(_ordered_sum_source)
