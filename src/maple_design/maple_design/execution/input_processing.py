@@ -28,7 +28,7 @@ from maple_controller.input_processing import (
 )
 from maple_controller.polar import unit_vectors
 from maple_controller.reference_model import LABEL_ANGLES_RAD, NUM_PROXIMITY, SensorReadings
-from maple_design.execution.jit import compiled, ordered_sum
+from maple_design.execution.jit import compiled, inlined, ordered_sum
 from maple_design.execution.modules import (
     ATTRACTION_X_INPUT,
     ATTRACTION_Y_INPUT,
@@ -142,7 +142,7 @@ def _polar(x: float, y: float) -> tuple[float, float]:
     return math.sqrt(x * x + y * y), math.atan2(y, x)
 
 
-@compiled
+@inlined
 def robot_inputs(readings: ReadingArrays, robot_id: int, b: int, i: int,
                  ground_history: FloatArray, rab_history: FloatArray, units: FloatArray,
                  terms: FloatArray, inputs: FloatArray) -> None:

@@ -72,6 +72,15 @@ class _PackageFunctionCache(caching.FunctionCache):
     _impl_class = _PackageCacheImpl
 
 
+def inlined(function: FunctionT) -> FunctionT:
+    """Compile a per-robot helper into each kernel that calls it (numba's IR inlining).
+
+    A call of a compiled function passes its arrays by value and counts their references:
+    for a helper called once per robot with a dozen arrays, that costs more than its work.
+    """
+    return numba.njit(inline='always', nogil=True, error_model='numpy')(function)
+
+
 def compiled(function: FunctionT) -> FunctionT:
     """Compile a kernel or a helper for the argument types it is called with (cached on disk).
 

@@ -21,7 +21,7 @@ from maple_design.execution.input_processing import (
     ReadingArrays,
     robot_inputs,
 )
-from maple_design.execution.jit import compiled, step_key, uniform_from_step_key
+from maple_design.execution.jit import compiled, inlined, step_key, uniform_from_step_key
 from maple_design.execution.modules import fires, ProfileValues, run_behaviour
 
 IntArray = NDArray[np.int64]
@@ -43,7 +43,7 @@ def _transition(k: int, current: int, tables: tuple, inputs: FloatArray,
     return chosen
 
 
-@compiled
+@inlined
 def _machine_robot(k: int, i: int, tables: tuple, state: tuple, inputs: FloatArray,
                    profile: ProfileValues, step_keys: tuple) -> tuple[float, float]:
     """Step robot i of episode k's PFSM; return its wheels."""

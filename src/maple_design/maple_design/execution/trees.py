@@ -22,7 +22,7 @@ from maple_design.execution.input_processing import (
     ReadingArrays,
     robot_inputs,
 )
-from maple_design.execution.jit import compiled, step_key, uniform_from_step_key
+from maple_design.execution.jit import compiled, inlined, step_key, uniform_from_step_key
 from maple_design.execution.modules import fires, ProfileValues, run_behaviour
 
 IntArray = NDArray[np.int64]
@@ -51,7 +51,7 @@ def child_tables(trees: CompiledTrees) -> tuple[IntArray, IntArray]:
     return children, num_children
 
 
-@compiled
+@inlined
 def _maple_robot(k: int, i: int, tables: tuple, state: tuple, inputs: FloatArray,
                  profile: ProfileValues, condition_key: np.uint64, turn_key: np.uint64
                  ) -> tuple[float, float]:
