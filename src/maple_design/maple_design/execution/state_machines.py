@@ -82,7 +82,8 @@ def step_state_machines(readings: ReadingArrays, robot_ids: IntArray, episodes: 
         profile: the module profile.
         keys: (3, K, N) uint64 `EpisodeKeys` on `MACHINE_STREAMS`.
         step: the control step.
-        tables: the arrays of `CompiledStateMachines` (`MACHINE_TABLES` order).
+        tables: (behaviour, parameter, num_transitions, condition, p, w, target) of
+            `CompiledStateMachines`.
         state: (current, entering, turn_steps_left, turn_left), each (K, N), in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """

@@ -88,7 +88,8 @@ def step_maple_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: Int
         profile: the module profile.
         keys: (2, K, N) uint64 `EpisodeKeys` on `MAPLE_TREE_STREAMS`.
         step: the control step.
-        tables: the arrays of `CompiledMapleTrees` (`MAPLE_TABLES` order).
+        tables: (num_branches, condition, condition_node, p, w, behaviour, parameter) of
+            `CompiledMapleTrees`.
         state: (memory (K, N), turn_steps_left (K, W + 1, N), turn_left (K, W + 1, N)),
             updated in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
@@ -204,7 +205,8 @@ def step_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: IntArray,
         profile: the module profile.
         keys: (3, K, N) uint64 `EpisodeKeys` on `TREE_STREAMS`.
         step: the control step.
-        tables: the node tables of `CompiledTrees` and `child_tables` (`TREE_TABLES` order).
+        tables: (node_type, module, parameter, p, w, success_probability) of
+            `CompiledTrees`, then `child_tables`' (children, num_children).
         state: (memory, turn_steps_left, turn_left), each (K, M + 1, N), updated in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """
