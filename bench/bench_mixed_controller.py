@@ -13,7 +13,7 @@ Measured side by side in one run, on the same pre-generated synthetic readings (
 `bench_controller.py` makes them), in process CPU time, best of `--repeats` alternating runs:
 
 1. `make_controller(...)` (a `MixedController`: one vectorised sub-batch per kind), stepped
-   on the (B, N) readings; trees of Maple's own structure run `maple_tree_executor`'s short
+   on the (B, N) readings; trees of Maple's own structure run Maple's short
    tick (each kind's row of Maple trees also times them by the general tick);
 2. `oracles.object_interpreter.ObjectSwarm`: every robot with its own input processing, its own
    object graph (tree nodes, PFSM states and transitions, or network) and its own keyed
@@ -48,6 +48,7 @@ import numpy as np
 from maple_controller.allocator import keep_freed_memory
 from maple_controller.execution.controller import BatchController, make_controller
 from maple_controller.execution.trees.compile import compile_trees
+from maple_controller.execution.trees.tick import TreeExecutor
 from maple_controller.input_processing import initial_input_state, process_readings
 from maple_controller.modules.catalogue import profile_by_name
 from maple_controller.reference_model import READINGS_FIELDS, SensorReadings, WheelCommand
@@ -118,11 +119,12 @@ def vectorised_run(software: list[ControlSoftware], seeds: list[int],
 
 def general_tick_run(software: list[ControlSoftware], seeds: list[int],
                      sequence: list[SensorReadings]) -> Callable[[], Commands]:
-    """Return a run of trees by `tree_executor`'s general tick (that of other structures)."""
+    """Return a run of trees by the general tick (`trees.tick`) (that of other structures)."""
     def run() -> Commands:
         return [controller.step(readings, step) for step, readings in enumerate(sequence)]
 
-    controller = BatchController(compile_trees(software), profile_by_name(PROFILE), NUM_ROBOTS)
+    controller = BatchController(TreeExecutor(compile_trees(software)), profile_by_name(PROFILE),
+                                 NUM_ROBOTS)
     controller.reset(seeds)
     return run
 
