@@ -9,13 +9,10 @@ import numpy as np
 
 from maple_controller.randomness import step_keys, uniform_from_step_keys
 from maple_controller.summation import numpy_order_sum
-from maple_design.execution.jit import (
-    compiled_sources,
-    ordered_sum,
-    source_digest,
-    step_key,
-    uniform_from_step_key,
-)
+import maple_design.execution.jit as design_jit
+from maple_design.execution.jit import ordered_sum, step_key, uniform_from_step_key
+from maple_sim.jit import kernel_sources, source_digest
+import maple_sim.sensors.kernels as sensor_kernels
 
 KEYS = st.integers(0, 2**64 - 1)
 COUNTERS = st.integers(0, 2**40)
@@ -59,9 +56,13 @@ def test_negative_zeros_alone_sum_to_positive_zero():
 
 
 def test_the_cache_stamp_covers_every_source_a_kernel_reads():
-    names = {(path.parent.name, path.name) for path in compiled_sources()}
+    names = {(path.parent.name, path.name) for path in kernel_sources(design_jit.__file__)}
     assert {('execution', 'modules.py'), ('execution', 'trees.py'),
-            ('maple_controller', 'randomness.py'), ('modules', 'behaviours.py')} <= names
+            ('maple_controller', 'randomness.py'), ('modules', 'behaviours.py'),
+            ('maple_sim', 'jit.py')} <= names
+    names = {(path.parent.name, path.name) for path in kernel_sources(sensor_kernels.__file__)}
+    assert {('sensors', 'kernels.py'), ('arena', 'geometry.py'),
+            ('maple_controller', 'randomness.py')} <= names
 
 
 def test_the_cache_stamp_changes_with_any_file(tmp_path):

@@ -2,74 +2,25 @@
 
 The kernels run the robot's numpy controller robot by robot in machine code, and must give
 its wheel commands bit for bit: float64 with no fast-math, the same expressions in the same
-order. The draws finish the keyed hash of `maple_controller.randomness` (integer arithmetic,
-so the same bits) and the sums add in `maple_controller.summation`'s order. Their sources
-are plain Python, compiled here; `maple_controller` itself never imports numba (the robot
-runs it), which `tests/architecture/test_boundaries.py` checks.
+order. The draws finish the keyed hash of `maple_controller.randomness` with its own rounds,
+compiled by `maple_sim.jit` (which also caches every kernel under a stamp of all the sources it
+reads), and the sums add in `maple_controller.summation`'s order. `maple_controller` itself never
+imports numba (the robot runs it), which `tests/architecture/test_boundaries.py` checks.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
-import functools
-import hashlib
-from pathlib import Path
+from collections.abc import Callable
 from typing import TypeVar
 
 import numba
-from numba.core import caching
 import numpy as np
 from numpy.typing import NDArray
 
-import maple_controller
-from maple_controller.randomness import GOLDEN, KEY_DRAW, KEY_STEP, MIX_1, MIX_2, TWO_TO_MINUS_53
 from maple_controller.summation import BLOCK_ENTRIES, LANES
+from maple_sim.jit import compiled, draw_round, step_round, unit_interval
 
 FunctionT = TypeVar('FunctionT', bound=Callable[..., object])
-
-
-def source_digest(paths: Iterable[Path]) -> bytes:
-    """Return the sha256 of the files' names and contents, in sorted order."""
-    digest = hashlib.sha256()
-    for path in sorted(paths):
-        digest.update(str(path).encode() + b'\0' + path.read_bytes())
-    return digest.digest()
-
-
-def compiled_sources() -> list[Path]:
-    """Every source a kernel's machine code depends on: this package's and maple_controller's.
-
-    Kernels call helpers of other modules and read maple_controller's constants at compile
-    time, while numba keys a cached kernel by its own file only.
-    """
-    packages = (Path(__file__).parent, Path(maple_controller.__file__).parent)
-    return [path for package in packages for path in package.rglob('*.py')]
-
-
-@functools.lru_cache(maxsize=1)
-def _stamp(files: tuple[tuple[Path, int, int], ...]) -> bytes:
-    """The digest of the files, recomputed only when one's size or time changes."""
-    return source_digest(path for path, _, _ in files)
-
-
-class _PackageStamp:
-    """A numba cache locator whose stamp is `compiled_sources`' digest, not one file's."""
-
-    def get_source_stamp(self) -> bytes:
-        files = tuple((path, path.stat().st_mtime_ns, path.stat().st_size)
-                      for path in compiled_sources())
-        return _stamp(files)
-
-
-class _PackageCacheImpl(caching.CompileResultCacheImpl):
-    _locator_classes = tuple(type(f'Package{locator.__name__}', (_PackageStamp, locator), {})
-                        for locator in (caching.UserProvidedCacheLocator,
-                                        caching.InTreeCacheLocator,
-                                        caching.UserWideCacheLocator))
-
-
-class _PackageFunctionCache(caching.FunctionCache):
-    _impl_class = _PackageCacheImpl
 
 
 def inlined(function: FunctionT) -> FunctionT:
@@ -81,32 +32,9 @@ def inlined(function: FunctionT) -> FunctionT:
     return numba.njit(inline='always', nogil=True, error_model='numpy')(function)
 
 
-def compiled(function: FunctionT) -> FunctionT:
-    """Compile a kernel or a helper for the argument types it is called with (cached on disk).
-
-    The cache is numba's, in `__pycache__` (or `NUMBA_CACHE_DIR`), invalidated whenever any
-    of `compiled_sources` changes (numba's own would go stale when a helper changes).
-    """
-    dispatcher = numba.njit(nogil=True, error_model='numpy')(function)
-    dispatcher._cache = _PackageFunctionCache(function)  # numba's enable_caching, re-keyed
-    return dispatcher
-
-
-def _splitmix_source(x: np.uint64) -> np.uint64:
-    """SplitMix64's finaliser, as `randomness._mix`."""
-    x = x ^ (x >> np.uint64(30))
-    x = x * MIX_1
-    x = x ^ (x >> np.uint64(27))
-    x = x * MIX_2
-    return x ^ (x >> np.uint64(31))
-
-
-splitmix = compiled(_splitmix_source)
-
-
 def _step_key_source(key: np.uint64, step: np.uint64) -> np.uint64:
     """Return `randomness.step_keys(key, step)` for one key of `stream_keys`."""
-    return splitmix(key ^ (step * KEY_STEP))
+    return step_round(key, step)
 
 
 step_key = compiled(_step_key_source)
@@ -114,8 +42,7 @@ step_key = compiled(_step_key_source)
 
 def _uniform_from_step_key_source(key: np.uint64, draw: np.uint64) -> float:
     """Return `randomness.uniform_from_step_keys(key, draw)` for one key of `step_keys`."""
-    bits = splitmix(key ^ (draw * KEY_DRAW + GOLDEN))
-    return np.float64(bits >> np.uint64(11)) * TWO_TO_MINUS_53
+    return unit_interval(draw_round(key, draw))
 
 
 uniform_from_step_key = compiled(_uniform_from_step_key_source)

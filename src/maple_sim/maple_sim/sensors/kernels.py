@@ -21,46 +21,27 @@ controller, which must run on a robot's own small computer, does not depend on n
 this package compiles them. The ray casts are likewise `geometry`'s, compiled.
 
 The kernels take plain arrays and write the readings into arrays their caller allocated;
-only the lists of pairs and messages are allocated here. numba's disk cache knows this file
-only: after changing a function it compiles from elsewhere (geometry's casts, randomness's
-rounds), delete this folder's `__pycache__/kernels.*.nb*` (a fresh clone compiles afresh).
+only the lists of pairs and messages are allocated here. They are cached on disk under a stamp
+of every source they read (`maple_sim.jit`), so editing geometry or randomness recompiles them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 import math
-import types
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller import randomness
+from maple_sim import jit
 from maple_sim.arena import geometry
 from maple_sim.arena.geometry import NO_HIT
 
 FloatArray = NDArray[np.float64]
 
-_compiled = numba.njit(cache=True, nogil=True, error_model='numpy')
+_compiled = jit.compiled
 """A helper the kernels call, compiled for the argument types it is called with."""
-
-
-def _compiled_from_controller(function: Callable[..., object],
-                              **callees: Callable[..., object]) -> Callable[..., object]:
-    """Compile a plain function of maple_controller, with the functions it calls compiled too.
-
-    numba compiles a call only to a compiled function; maple_controller does not depend on
-    numba, so `function` is compiled here as a copy in which the names of `callees`
-    (name=compiled function) stand for the compiled forms. Not cached on disk, so that no
-    numba file lands in maple_controller's folder: the kernels that call it are (with it
-    inside), so it compiles only when they do.
-    """
-    namespace = {**function.__globals__, **callees}
-    copy = types.FunctionType(function.__code__, namespace, function.__name__,
-                              function.__defaults__, function.__closure__)
-    copy.__qualname__ = function.__qualname__
-    return numba.njit(nogil=True, error_model='numpy')(copy)
 
 
 def _kernel(signature: numba.core.typing.Signature
@@ -70,7 +51,7 @@ def _kernel(signature: numba.core.typing.Signature
     A fixed signature compiles each kernel exactly once, ahead of the first step, and makes an
     argument of another type an error instead of a silent new compilation.
     """
-    return numba.njit(signature, cache=True, nogil=True, error_model='numpy')
+    return lambda function: jit.compiled(function, signature)
 
 
 def _read(dtype: numba.types.Type, ndim: int) -> numba.types.Array:
@@ -89,16 +70,12 @@ _I1 = _read(_IP, 1)
 _INDICES = _written(_IP, 1)
 
 
-_mix = _compiled_from_controller(randomness.mix)
-_step_round = _compiled_from_controller(randomness.step_round, mix=_mix)
-_draw_round = _compiled_from_controller(randomness.draw_round, mix=_mix)
-_unit_interval = _compiled_from_controller(randomness.unit_interval)
 
 
 @_compiled
 def uniform_draw(key: np.uint64, step: np.uint64, draw: np.uint64) -> float:
     """Return the uniform draw `randomness.uniform` makes for one key of `stream_keys`."""
-    return _unit_interval(_draw_round(_step_round(key, step), draw))
+    return jit.unit_interval(jit.draw_round(jit.step_round(key, step), draw))
 
 
 @_kernel(numba.void(_read(_U8, 3), _U8, _I1, _F8, _written(_F8, 3)))
