@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol, TypeVar
+from typing import Generic, Protocol, TypeVar
 
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.behaviours import BehaviourCall, BehaviourOutput
@@ -20,6 +20,17 @@ from maple_controller.reference_model import SensorReadings
 from maple_controller.validation import FloatArray
 
 StateT = TypeVar('StateT')
+
+
+class CompiledBatch(Protocol):
+    """A compiled batch of one kind of software (B episodes)."""
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+
+
+CompiledT = TypeVar('CompiledT', bound=CompiledBatch)
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,3 +99,19 @@ def keyed(draws: StepDraws | None) -> StepDraws:
     if draws is None:
         raise ExecutorError('this software draws on random streams: expected keyed draws')
     return draws
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledExecutor(Generic[CompiledT]):
+    """What every kind's executor holds: its compiled batch, whose episodes it steps.
+
+    Attributes:
+        compiled: the compiled batch.
+    """
+
+    compiled: CompiledT
+
+    @property
+    def num_episodes(self) -> int:
+        """B."""
+        return self.compiled.num_episodes

@@ -26,7 +26,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from maple_controller.execution.executor import ExecutorError, StepPlan
+from maple_controller.execution.executor import CompiledExecutor, ExecutorError, StepPlan
 from maple_controller.execution.networks.compile import CompiledNetworks
 from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.catalogue import ModuleProfile
@@ -111,21 +111,11 @@ def step_networks(networks: CompiledNetworks, readings: SensorReadings,
 
 
 @dataclass(frozen=True, eq=False)
-class NetworkExecutor:
-    """The networks' forward pass behind the `Executor` protocol (no state, no draws).
+class NetworkExecutor(CompiledExecutor[CompiledNetworks]):
+    """The networks' forward pass behind the `Executor` protocol (no state, no draws)."""
 
-    Attributes:
-        compiled: the compiled batch.
-    """
-
-    compiled: CompiledNetworks
     streams: ClassVar[tuple[Stream, ...]] = ()
     reads_sensors: ClassVar[bool] = True
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-        return self.compiled.num_episodes
 
     def initial_state(self, num_robots: int) -> None:
         """Networks remember nothing between steps."""

@@ -19,7 +19,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from maple_controller.execution.executor import keyed, ran, StepPlan
+from maple_controller.execution.executor import CompiledExecutor, keyed, ran, StepPlan
 from maple_controller.execution.state_machines.compile import CompiledStateMachines
 from maple_controller.execution.tables import IntArray
 from maple_controller.input_processing import ModuleInputs
@@ -182,21 +182,11 @@ def plan_step(
 
 
 @dataclass(frozen=True, eq=False)
-class StateMachineExecutor:
-    """The PFSM step behind the `Executor` protocol.
+class StateMachineExecutor(CompiledExecutor[CompiledStateMachines]):
+    """The PFSM step behind the `Executor` protocol."""
 
-    Attributes:
-        compiled: the compiled batch.
-    """
-
-    compiled: CompiledStateMachines
     streams: ClassVar[tuple[Stream, ...]] = MACHINE_STREAMS
     reads_sensors: ClassVar[bool] = False
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-        return self.compiled.num_episodes
 
     def initial_state(self, num_robots: int) -> MachineState:
         """Return `initial_machine_state` of the batch."""

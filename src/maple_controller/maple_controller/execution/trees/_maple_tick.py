@@ -26,7 +26,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from maple_controller.execution.executor import keyed, ran, StepPlan
+from maple_controller.execution.executor import CompiledExecutor, keyed, ran, StepPlan
 from maple_controller.execution.tables import IntArray
 from maple_controller.execution.trees.compile import CompiledMapleTrees
 from maple_controller.input_processing import ModuleInputs
@@ -163,21 +163,11 @@ def finish_maple_tick(trees: CompiledMapleTrees, state: MapleTreeState, driver: 
 
 
 @dataclass(frozen=True, eq=False)
-class MapleTreeExecutor:
-    """Maple's short tick behind the `Executor` protocol (trees of Maple's own structure).
+class MapleTreeExecutor(CompiledExecutor[CompiledMapleTrees]):
+    """Maple's short tick behind the `Executor` protocol (trees of Maple's own structure)."""
 
-    Attributes:
-        compiled: the compiled batch.
-    """
-
-    compiled: CompiledMapleTrees
     streams: ClassVar[tuple[Stream, ...]] = MAPLE_TREE_STREAMS
     reads_sensors: ClassVar[bool] = False
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-        return self.compiled.num_episodes
 
     def initial_state(self, num_robots: int) -> MapleTreeState:
         """Return `initial_maple_tree_state` of the batch."""

@@ -31,7 +31,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from maple_controller.execution.executor import Executor, keyed, ran, StepPlan
+from maple_controller.execution.executor import CompiledExecutor, Executor, keyed, ran, StepPlan
 from maple_controller.execution.tables import IntArray
 from maple_controller.execution.trees._maple_tick import MapleTreeExecutor
 from maple_controller.execution.trees.compile import (
@@ -293,21 +293,11 @@ def plan_tick(trees: CompiledTrees, inputs: ModuleInputs, state: TreeState, draw
 
 
 @dataclass(frozen=True, eq=False)
-class TreeExecutor:
-    """The general tick behind the `Executor` protocol (any well-formed tree).
+class TreeExecutor(CompiledExecutor[CompiledTrees]):
+    """The general tick behind the `Executor` protocol (any well-formed tree)."""
 
-    Attributes:
-        compiled: the compiled batch.
-    """
-
-    compiled: CompiledTrees
     streams: ClassVar[tuple[Stream, ...]] = TREE_STREAMS
     reads_sensors: ClassVar[bool] = False
-
-    @property
-    def num_episodes(self) -> int:
-        """B."""
-        return self.compiled.num_episodes
 
     def initial_state(self, num_robots: int) -> TreeState:
         """Return `initial_tree_state` of the batch."""
