@@ -138,9 +138,9 @@ def one_line_error(capsys, argv: list[str]) -> str:
     (['--mission', 'atlantis'], 'atlantis'),
     (['--budget', '100'], 'below the minimum of 728 runs'),
     (['--method', 'evostick', '--budget', '999'], 'below the minimum of 1000 runs'),
-    (['--substeps', '0'], '--substeps must be at least 1, got 0'),
-    (['--lookahead', '-1'], '--lookahead must not be negative, got -1'),
-    (['--jobs', '0'], '--jobs and --batch-size must be at least 1'),
+    (['--substeps', '0'], '--substeps must be an integer in [1, 100], got 0'),
+    (['--lookahead', '-1'], '--lookahead must be in [0, 65536], got -1'),
+    (['--jobs', '0'], '--jobs must be in [1, 256], got 0'),
 ])
 def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, message):
     out = tmp_path / 'run'
@@ -169,7 +169,7 @@ def test_a_corrupt_journal_is_refused_on_resume(capsys, tmp_path, uninterrupted)
     copy.mkdir()
     (copy / 'config.json').write_text((uninterrupted / 'config.json').read_text())
     (copy / 'journal.sqlite').write_bytes(b'garbage' * 1000)
-    assert 'not a readable journal' in one_line_error(capsys, ['--resume', str(copy)])
+    assert 'not an SQLite journal' in one_line_error(capsys, ['--resume', str(copy)])
 
 
 def test_resuming_a_folder_that_is_no_run_is_named(capsys, tmp_path):

@@ -11,6 +11,7 @@ traceback, a hang or a machine's worth of memory: a file too large or not a regu
 from __future__ import annotations
 
 from collections.abc import Hashable
+import json
 from pathlib import Path
 import stat
 
@@ -154,6 +155,36 @@ def load_yaml(text: str, source: str, max_depth: int = MAX_NESTING_DEPTH,
         if mark is None:
             raise InputError(source, problem) from None
         raise InputError(source, problem, mark.line + 1, mark.column + 1) from None
+
+
+def load_json(text: str, source: str, max_depth: int = MAX_NESTING_DEPTH) -> object:
+    """Return the JSON document in `text` (a run folder's or study's record, edited or not).
+
+    Nesting is bounded before the document is parsed, so `[[[[...` cannot exhaust the stack.
+
+    Raises:
+        InputError: naming `source`, the line and column of a syntax error, or the bound.
+    """
+    depth, deepest, in_string, escaped = 0, 0, False, False
+    for char in text:
+        if in_string:
+            escaped, in_string = (False, True) if escaped else (char == '\\', char != '"')
+        elif char == '"':
+            in_string = True
+        elif char in '[{':
+            depth += 1
+            deepest = max(deepest, depth)
+        elif char in ']}':
+            depth -= 1
+    if deepest > max_depth:
+        raise InputError(source, f'nested deeper than {max_depth} levels')
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as error:
+        raise InputError(source, f'not valid JSON ({error.msg})', error.lineno,
+                         error.colno) from None
+    except (ValueError, RecursionError) as error:  # an integer of more than 4300 digits
+        raise InputError(source, f'not valid JSON ({excerpt(str(error))})') from None
 
 
 def _check_extent(text: str, source: str, max_depth: int, max_nodes: int) -> None:

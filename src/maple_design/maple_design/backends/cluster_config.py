@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
-import yaml
+from maple_controller.user_input import excerpt, InputError, load_yaml, read_text_file
 
 QUEUE_FIELDS = ('queue', 'account', 'cores', 'memory', 'processes', 'walltime', 'jobs',
                 'job_extra_directives', 'job_script_prologue', 'log_directory', 'python',
@@ -35,6 +35,8 @@ QUEUE_FIELDS = ('queue', 'account', 'cores', 'memory', 'processes', 'walltime', 
 """The batch-queue settings, only for --cluster."""
 REQUIRED_QUEUE_FIELDS = ('cores', 'memory', 'jobs')
 TLS_FIELDS = ('ca_file', 'cert', 'key')
+MAX_COUNT = 10_000
+"""Largest cores, processes or jobs accepted (a typo of a few digits more is refused)."""
 
 
 class ClusterKind(Enum):
@@ -101,19 +103,20 @@ def _fail(source: str, field: str, problem: str) -> ClusterConfigError:
 
 def _text(source: str, field: str, value: object) -> str:
     if not isinstance(value, str) or not value.strip():
-        raise _fail(source, field, f'must be a non-empty string, got {value!r}')
+        raise _fail(source, field, f'must be a non-empty string, got {excerpt(value)}')
     return value
 
 
 def _positive_int(source: str, field: str, value: object) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise _fail(source, field, f'must be a positive integer, got {value!r}')
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_COUNT:
+        raise _fail(source, field, f'must be an integer in [1, {MAX_COUNT}], got '
+                    f'{excerpt(value)}')
     return value
 
 
 def _texts(source: str, field: str, value: object) -> tuple[str, ...]:
     if not isinstance(value, list):
-        raise _fail(source, field, f'must be a list of strings, got {value!r}')
+        raise _fail(source, field, f'must be a list of strings, got {excerpt(value)}')
     return tuple(_text(source, field, item) for item in value)
 
 
@@ -128,12 +131,14 @@ def _field_parser(name: str) -> Callable[[str, str, object], object]:
 def _check_keys(source: str, mapping: dict, allowed: tuple[str, ...], prefix: str = '') -> None:
     for key in mapping:
         if key not in allowed:
-            raise _fail(source, f'{prefix}{key}', f'is unknown (allowed: {", ".join(allowed)})')
+            raise _fail(source, f'{prefix}{str(key)[:40]}',
+                        f'is unknown (allowed: {", ".join(allowed)})')
 
 
 def _tls_files(source: str, value: object) -> TlsFiles:
     if not isinstance(value, dict):
-        raise _fail(source, 'tls', f'must be a mapping of {", ".join(TLS_FIELDS)}, got {value!r}')
+        raise _fail(source, 'tls', f'must be a mapping of {", ".join(TLS_FIELDS)}, got '
+                    f'{excerpt(value)}')
     _check_keys(source, value, TLS_FIELDS, 'tls.')
     paths = {}
     for name in TLS_FIELDS:
@@ -154,11 +159,12 @@ def parse_cluster_config(text: str, source: str) -> ClusterConfig:
             field, a value of the wrong type, or a missing certificate file.
     """
     try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise ClusterConfigError(f'{source}: not valid YAML: {error}'.replace('\n', ' ')) from None
+        document = load_yaml(text, source)
+    except InputError as error:
+        raise ClusterConfigError(str(error)) from None
     if not isinstance(document, dict):
-        raise ClusterConfigError(f'{source}: must be a mapping of settings, got {document!r}')
+        raise ClusterConfigError(f'{source}: must be a mapping of settings, got '
+                                 f'{excerpt(document)}')
     _check_keys(source, document, (*QUEUE_FIELDS, 'tls'))
     values = {name: _field_parser(name)(source, name, value)
               for name, value in document.items() if name != 'tls'}
@@ -174,10 +180,9 @@ def load_cluster_config(path: Path) -> ClusterConfig:
         ClusterConfigError: as `parse_cluster_config`, or when the file cannot be read.
     """
     try:
-        text = path.read_text()
-    except OSError as error:
-        raise ClusterConfigError(f'{path}: cannot read the cluster config: '
-                                 f'{error.strerror}') from None
+        text = read_text_file(path)
+    except InputError as error:
+        raise ClusterConfigError(f'cluster config {error}') from None
     return parse_cluster_config(text, str(path))
 
 

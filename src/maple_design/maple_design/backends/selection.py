@@ -11,7 +11,11 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
-from maple_design.backends.addresses import check_scheduler_address
+from maple_design.backends.addresses import (
+    check_listening_interface,
+    check_scheduler_address,
+    InsecureConnectionError,
+)
 from maple_design.backends.backend import Backend, BackendError
 from maple_design.backends.cluster_config import (
     check_queue_settings,
@@ -89,6 +93,11 @@ def check_backend_options(options: BackendOptions) -> ClusterConfig | None:
     if options.cluster is not None:
         _cluster_kind(options.cluster)
         check_queue_settings(config)
+        try:
+            check_listening_interface(config.scheduler_interface, config.tls)
+            check_listening_interface(config.worker_interface, config.tls)
+        except InsecureConnectionError as error:
+            raise InsecureConnectionError(f'{config.source}: {error}') from None
     elif config is not None:
         check_tls_only(config)
     if options.scheduler not in (None, LOCAL_SCHEDULER):

@@ -24,8 +24,17 @@ from maple_controller.modules.catalogue import CatalogueError, profile_by_name, 
 from maple_controller.randomness import SeedError
 from maple_controller.software.parameters import SoftwareError
 from maple_controller.software.source import canonical_string, load_software
+from maple_controller.user_input import InputError
+from maple_design.cli.arguments import (
+    ArgumentParser,
+    check_count,
+    CountError,
+    MAX_BATCH_SIZE,
+    MAX_JOBS,
+)
 from maple_design.cli.progress import ProgressBar
 from maple_design.cli.seed_ranges import parse_seed_ranges, SeedRangeError
+from maple_design.design.run_folder import MAX_SUBSTEPS
 from maple_design.episodes.batch_runner import EpisodeError, run_batch
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE, run_episodes
@@ -33,17 +42,17 @@ from maple_design.episodes.render import check_render_path, EpisodeRenderer, Ren
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
 from maple_design.episodes.summary import ScoreSummary
 from maple_design.recording.episode_recording import recording_name
-from maple_sim.arena.mission import MissionError
+from maple_sim.arena.mission import MAX_ROBOTS, MissionError
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from maple_tracking.objectives import objective_for, ObjectiveError
 
 USER_ERRORS = (MissionError, ObjectiveError, SoftwareError, SeedRangeError, SeedError,
-               EpisodeError, CatalogueError, RenderError, OSError)
+               EpisodeError, CatalogueError, RenderError, CountError, InputError, OSError)
 
 
 def parser() -> argparse.ArgumentParser:
     """The command line of `episode`."""
-    commands = argparse.ArgumentParser(prog='ros2 run maple_design episode', description=__doc__,
+    commands = ArgumentParser(prog='ros2 run maple_design episode', description=__doc__,
                                        formatter_class=argparse.RawDescriptionHelpFormatter)
     commands.add_argument('--mission', required=True, help='a shipped mission or a YAML file')
     commands.add_argument('--software', required=True,
@@ -71,10 +80,11 @@ def episode_specs(args: argparse.Namespace) -> list[EpisodeSpec]:
     objective_for(mission)
     profile_by_name(args.profile)
     software = canonical_string(load_software(args.software))
-    if args.jobs < 1 or args.batch_size < 1 or args.substeps < 1:
-        raise EpisodeError('--jobs, --batch-size and --substeps must be at least 1')
-    if args.robots_per_process is not None and args.robots_per_process < 1:
-        raise EpisodeError('--robots-per-process must be at least 1')
+    check_count('--jobs', args.jobs, 1, MAX_JOBS)
+    check_count('--batch-size', args.batch_size, 1, MAX_BATCH_SIZE)
+    check_count('--substeps', args.substeps, 1, MAX_SUBSTEPS)
+    if args.robots_per_process is not None:
+        check_count('--robots-per-process', args.robots_per_process, 1, MAX_ROBOTS)
     if args.record is not None:
         _check_writable(args.record)
     if args.render is not None:

@@ -12,6 +12,7 @@ Writes a run folder (see `maple_design.design.run_folder`), resumable at any mom
 from __future__ import annotations
 
 import argparse
+from dataclasses import asdict, fields
 import json
 from pathlib import Path
 import sys
@@ -20,13 +21,14 @@ import yaml
 
 from maple_controller.allocator import keep_freed_memory
 from maple_controller.modules.catalogue import CatalogueError, PROFILES
-from maple_controller.randomness import check_seed, SeedError
+from maple_controller.randomness import SeedError
 from maple_controller.software import BehaviourTree, ControlSoftware, StateMachine
 from maple_controller.software.automode_string import format_software
 from maple_controller.software.btcpp_xml import to_btcpp_xml
 from maple_controller.software.dot import state_machine_to_dot, tree_to_dot
 from maple_controller.software.parameters import SoftwareError
 from maple_controller.software.yaml_format import to_yaml_dict
+from maple_controller.user_input import excerpt, InputError
 from maple_design.backends.backend import BackendError, SchedulerLostError
 from maple_design.backends.cluster_config import ClusterConfigError, ClusterKind
 from maple_design.backends.selection import (
@@ -34,6 +36,13 @@ from maple_design.backends.selection import (
     BackendOptions,
     check_backend_options,
     open_backend,
+)
+from maple_design.cli.arguments import (
+    ArgumentParser,
+    check_count,
+    CountError,
+    MAX_BATCH_SIZE,
+    MAX_JOBS,
 )
 from maple_design.cli.progress import ProgressBar
 from maple_design.design.design_run import (
@@ -49,11 +58,14 @@ from maple_design.design.design_run import (
 from maple_design.design.journal import Journal, JournalError
 from maple_design.design.plots import plot_progress
 from maple_design.design.run_folder import (
+    check_run_config,
+    CONFIG_FILE,
     create_run_folder,
     default_run_folder,
     DESIGN_SUBSTEPS,
     read_run_config,
     RunConfig,
+    RunConfigError,
     RunFolderError,
 )
 from maple_design.episodes.batch_runner import EpisodeError, run_batch
@@ -65,19 +77,28 @@ from maple_design.methods.evostick import EvolutionError
 from maple_design.methods.methods import MethodError, Optimiser
 from maple_design.race.budget import BudgetError
 from maple_design.race.parameter_file import ParameterFileError
-from maple_design.race.parameter_space import DEFAULT_DIGITS, IRACE_DIGITS, MAX_DIGITS
+from maple_design.race.parameter_space import DEFAULT_DIGITS, IRACE_DIGITS
+from maple_design.race.settings import SettingsError
 from maple_sim.arena.mission import MissionError
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 from maple_tracking.objectives import objective_for, ObjectiveError
 
 USER_ERRORS = (MissionError, ObjectiveError, SoftwareError, SeedError, EpisodeError,
                CatalogueError, MethodError, BudgetError, EvolutionError, JournalError,
-               RunFolderError, ParameterFileError, BackendError, ClusterConfigError, OSError)
+               RunFolderError, RunConfigError, ParameterFileError, BackendError,
+               ClusterConfigError, SettingsError, InputError, CountError, OSError)
+MAX_LOOKAHEAD = 65_536
+"""Most episodes a race step is topped up to."""
+OPTION_OF_FIELD = {'post_eval': '--post-eval', 'record_count': '--record'}
+"""The command-line option of a `RunConfig` field spelt otherwise than `--<field>`."""
+RESUMED_OPTIONS = {field.name: OPTION_OF_FIELD.get(field.name, f'--{field.name}')
+                   for field in fields(RunConfig)}
+"""The options a resumed run takes from its config.json; given, they must agree with it."""
 
 
 def parser() -> argparse.ArgumentParser:
     """The command line of `race`."""
-    commands = argparse.ArgumentParser(prog='ros2 run maple_design race', description=__doc__,
+    commands = ArgumentParser(prog='ros2 run maple_design race', description=__doc__,
                                        formatter_class=argparse.RawDescriptionHelpFormatter)
     commands.add_argument('--method', default='maple', help='maple, chocolate, evostick, ...')
     commands.add_argument('--mission', default='foraging', help='a shipped mission or a file')
@@ -128,10 +149,10 @@ def check_workers(args: argparse.Namespace) -> None:
     """Check the options that size the work, which the race and the study share.
 
     Raises:
-        EpisodeError: if --jobs or --batch-size is below 1.
+        CountError: naming the option and its bounds.
     """
-    if args.jobs < 1 or args.batch_size < 1:
-        raise EpisodeError('--jobs and --batch-size must be at least 1')
+    check_count('--jobs', args.jobs, 1, MAX_JOBS)
+    check_count('--batch-size', args.batch_size, 1, MAX_BATCH_SIZE)
 
 
 def backend_options(args: argparse.Namespace) -> BackendOptions:
@@ -147,16 +168,58 @@ def lookahead_of(args: argparse.Namespace) -> int:
     return args.lookahead
 
 
-def prepare(args: argparse.Namespace) -> tuple[RunConfig, Path]:
-    """Check the request and return the run's configuration and folder (created if new)."""
-    if args.resume is not None:
-        return read_run_config(args.resume), args.resume
+def requested_config(args: argparse.Namespace) -> RunConfig:
+    """The run the command line asks for, every setting checked against its bounds.
+
+    Raises:
+        RunConfigError: naming the option at fault.
+    """
     parameters = None if args.parameters is None else str(args.parameters.resolve())
-    config = RunConfig(args.method, args.mission, args.budget, check_seed(args.seed),
-                       args.profile, args.post_eval, args.record_count, parameters,
-                       args.substeps, args.iterations, args.digits)
+    config = RunConfig(args.method, args.mission, args.budget, args.seed, args.profile,
+                       args.post_eval, args.record_count, parameters, args.substeps,
+                       args.iterations, args.digits)
+    return check_run_config(config, lambda name: OPTION_OF_FIELD.get(name, f'--{name}'))
+
+
+def given_options(args: argparse.Namespace, argv: list[str]) -> set[str]:
+    """The destinations of the options written on the command line (defaults excluded)."""
+    explicit = parser()
+    for action in explicit._actions:  # noqa: SLF001 - argparse has no public accessor
+        action.default = argparse.SUPPRESS
+    return set(vars(explicit.parse_known_args(argv)[0]))
+
+
+def check_resume_options(args: argparse.Namespace, given: set[str], config: RunConfig) -> None:
+    """Raise if an option given with --resume asks for something other than the run's own.
+
+    Raises:
+        RunFolderError: naming the option, the run's value and the one given.
+    """
+    if 'out' in given and args.out.resolve() != args.resume.resolve():
+        raise RunFolderError(f'--out {args.out} with --resume {args.resume}: a resumed run '
+                             'stays in its folder; drop --out')
+    recorded = asdict(config)
+    asked = asdict(requested_config(args))
+    for name, option in RESUMED_OPTIONS.items():
+        if name in given and asked[name] != recorded[name]:
+            raise RunFolderError(f"{option} {excerpt(asked[name])} differs from the run's "
+                                 f'{excerpt(recorded[name])} ({args.resume / CONFIG_FILE}); '
+                                 'a resumed run keeps its settings: drop the option')
+
+
+def prepare(args: argparse.Namespace, given: set[str]) -> tuple[RunConfig, Path]:
+    """Check the request and return the run's configuration and folder (created if new).
+
+    The folder is made only once every input is valid: the settings, the mission, the method
+    and its parameter file, the budget (the backend options are checked before).
+    """
+    if args.resume is not None:
+        config = read_run_config(args.resume)
+        check_resume_options(args, given, config)
+        method_for_run(config)
+        return config, args.resume
+    config = requested_config(args)
     objective_for(cached_mission(config.mission))
-    check_counts(config)
     method = method_for_run(config)
     try:
         check_design_budget(method, config.budget, config.iterations)
@@ -166,22 +229,6 @@ def prepare(args: argparse.Namespace) -> tuple[RunConfig, Path]:
         raise BudgetError(f'{error} (fewer --iterations lower it)') from None
     folder = args.out if args.out is not None else default_run_folder(config)
     return config, create_run_folder(folder, config)
-
-
-def check_counts(config: RunConfig) -> None:
-    """Raise on a negative or zero count the command line was given.
-
-    Raises:
-        EpisodeError: naming the option.
-    """
-    if config.post_eval < 0 or config.record_count < 0:
-        raise EpisodeError('--post-eval and --record must not be negative')
-    if config.substeps < 1:
-        raise EpisodeError(f'--substeps must be at least 1, got {config.substeps}')
-    if config.iterations is not None and config.iterations < 1:
-        raise EpisodeError(f'--iterations must be at least 1, got {config.iterations}')
-    if not 0 <= config.digits <= MAX_DIGITS:
-        raise EpisodeError(f'--digits must be in [0, {MAX_DIGITS}], got {config.digits}')
 
 
 def digits_notice(config: RunConfig) -> str | None:
@@ -296,15 +343,16 @@ def lost_scheduler_message(error: SchedulerLostError, folder: Path | None) -> st
 
 def main(argv: list[str] | None = None) -> int:
     """Run the race; user errors are one line (exit 2), as is a lost scheduler (exit 3)."""
-    args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = parser().parse_args(argv)
     keep_freed_memory()  # batches step faster (maple_controller.allocator)
     folder = None
     try:
         check_workers(args)
-        if args.lookahead is not None and args.lookahead < 0:
-            raise EpisodeError(f'--lookahead must not be negative, got {args.lookahead}')
+        if args.lookahead is not None:
+            check_count('--lookahead', args.lookahead, 0, MAX_LOOKAHEAD)
         check_backend_options(backend_options(args))
-        config, folder = prepare(args)
+        config, folder = prepare(args, given_options(args, argv))
         notice = digits_notice(config)
         if notice is not None:
             print(notice, file=sys.stderr)

@@ -21,6 +21,7 @@ import time
 
 from maple_controller.allocator import keep_freed_memory
 from maple_design.cli import race
+from maple_design.cli.arguments import ArgumentParser
 from maple_design.design.run_folder import DESIGN_SUBSTEPS, RunConfig
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE, EpisodePool
 from maple_design.episodes.spec import EpisodeSpec
@@ -52,10 +53,10 @@ TIMING_FILE = 'timing.json'
 
 def parser() -> argparse.ArgumentParser:
     """The command line of `study`."""
-    commands = argparse.ArgumentParser(prog='ros2 run maple_design study', description=__doc__,
+    commands = ArgumentParser(prog='ros2 run maple_design study', description=__doc__,
                                        formatter_class=argparse.RawDescriptionHelpFormatter)
     commands.add_argument('study', nargs='?', help='1, 2 or 3 (read from DIR with --resume)')
-    commands.add_argument('--scale', default='quick', help='paper, quick or tiny')
+    commands.add_argument('--scale', help='paper, quick or tiny (default quick)')
     commands.add_argument('--missions', nargs='+', help=f'default: {" ".join(MISSIONS)}')
     commands.add_argument('--jobs', type=int, default=1, help='worker processes')
     commands.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE,
@@ -73,13 +74,31 @@ def request_of(args: argparse.Namespace) -> StudyRequest:
         request = read_study_request(args.resume)
         if args.study is not None and parse_study(args.study) != request.study:
             raise PlanError(f'{args.resume} holds study {request.study}, not {args.study}')
+        check_resume_options(args, request)
         return request
     if args.study is None:
         raise PlanError('say which study to run (1, 2 or 3), or --resume a study folder')
-    request = StudyRequest(parse_study(args.study), parse_scale(args.scale).value,
+    request = StudyRequest(parse_study(args.study), parse_scale(args.scale or 'quick').value,
                            tuple(args.missions or MISSIONS))
     request.plan()
     return request
+
+
+def check_resume_options(args: argparse.Namespace, request: StudyRequest) -> None:
+    """Raise if --scale, --missions or --out, given with --resume, differ from the study's.
+
+    Raises:
+        PlanError: naming the option, the study's value and the one given.
+    """
+    if args.out is not None and args.out.resolve() != args.resume.resolve():
+        raise PlanError(f'--out {args.out} with --resume {args.resume}: a resumed study stays '
+                        'in its folder; drop --out')
+    if args.missions is not None and tuple(args.missions) != request.missions:
+        raise PlanError(f'--missions differs from the study\'s {" ".join(request.missions)} '
+                        f'({args.resume}); a resumed study keeps its missions: drop it')
+    if args.scale is not None and parse_scale(args.scale).value != request.scale:
+        raise PlanError(f"--scale {args.scale} differs from the study's {request.scale} "
+                        f'({args.resume}); a resumed study keeps its scale: drop it')
 
 
 def study_folder(args: argparse.Namespace, request: StudyRequest) -> Path:

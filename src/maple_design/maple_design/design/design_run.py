@@ -18,6 +18,8 @@ import numpy as np
 from maple_controller.software import ControlSoftware
 from maple_controller.software.automode_string import format_software
 from maple_controller.software.neural_network import NeuralNetwork
+from maple_controller.software.parameters import SoftwareError
+from maple_controller.user_input import InputError, read_text_file
 from maple_design.backends.backend import Backend
 from maple_design.design.evaluation import EpisodeSetup, Evaluee, JournaledEvaluator
 from maple_design.design.journal import Journal, JournalEntry
@@ -30,6 +32,8 @@ from maple_design.race.budget import BudgetError
 from maple_design.race.candidates import Candidate, Task
 from maple_design.race.iterated_race import check_race_budget, iterated_race, IterationRecord
 from maple_design.race.parameter_file import parse_parameters
+from maple_design.race.parameter_space import ConfigurationError
+from maple_design.race.sampling import MAX_TRIES, sample_uniform, SamplingError
 from maple_design.race.settings import Settings
 from maple_design.recording.episode_recording import recording_name
 
@@ -86,9 +90,41 @@ def method_for_run(config: RunConfig) -> DesignMethod:
         return dataclasses.replace(method, digits=config.digits)
     if method.optimiser is not Optimiser.ITERATED_RACE:
         raise MethodError(f'{config.method} has no parameter space: --parameters does not apply')
-    text = Path(config.parameters).read_text()
+    text = read_text_file(config.parameters)
     parse_parameters(text, config.parameters, config.digits)
-    return dataclasses.replace(method, grammar=text, digits=config.digits)
+    resolved = dataclasses.replace(method, grammar=text, digits=config.digits)
+    check_user_space(resolved, config.parameters)
+    return resolved
+
+
+PROBED_CONFIGURATIONS = 32
+"""Configurations of a user's parameter file turned into software before a run starts."""
+
+
+def check_user_space(method: DesignMethod, source: str) -> None:
+    """Raise unless a user's parameter file leaves something to design that the method can run.
+
+    Checked before a run folder is made: a space whose parameters are all fixed, whose
+    `[forbidden]` rules forbid everything sampled, or whose sampled configurations are no
+    software of the method's kind would otherwise fail at the first evaluation.
+
+    Raises:
+        InputError: naming `source` and what is wrong.
+    """
+    space = method.space
+    if space is None or space.num_variables == 0:
+        raise InputError(source, 'every parameter is fixed (one value each): nothing to design')
+    try:
+        candidates = sample_uniform(space, PROBED_CONFIGURATIONS, 1, 0)
+    except SamplingError:
+        raise InputError(source, f'the [forbidden] rules forbid every one of {MAX_TRIES} '
+                         'sampled configurations') from None
+    try:
+        for candidate in candidates:
+            method.software_from_configuration(candidate.configuration)
+    except (SoftwareError, MethodError, ConfigurationError) as error:
+        raise InputError(source, f'a sampled configuration is no {method.kind.value.__name__} '
+                         f'software of {method.name}: {error}') from None
 
 
 def race_settings(config: RunConfig) -> Settings:

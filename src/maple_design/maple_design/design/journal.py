@@ -14,6 +14,8 @@ import sqlite3
 from typing import Mapping, Sequence
 
 SCHEMA_VERSION = '1'
+SQLITE_MAGIC = b'SQLite format 3\x00'
+"""The first 16 bytes of every SQLite database file."""
 
 
 class JournalError(ValueError):
@@ -45,6 +47,25 @@ class JournalEntry:
     wall_s: float
 
 
+def _check_existing(path: Path) -> None:
+    """Raise unless `path` is absent (a new journal) or a regular file holding a database."""
+    if not path.exists() and not path.is_symlink():
+        return
+    if not path.is_file():
+        raise JournalError(f'{path}: not a regular file; expected the SQLite journal')
+    try:
+        with path.open('rb') as stream:
+            head = stream.read(len(SQLITE_MAGIC))
+    except OSError as error:
+        raise JournalError(f'{path}: cannot be read ({error.strerror})') from None
+    if not head:
+        raise JournalError(f'{path}: empty (0 bytes), not a journal; move it away to start '
+                           'the run afresh')
+    if head != SQLITE_MAGIC:
+        raise JournalError(f'{path}: not an SQLite journal; move it away to start the run '
+                           'afresh')
+
+
 _COLUMNS = tuple(field.name for field in fields(JournalEntry))
 _CREATE = (
     'CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)',
@@ -62,10 +83,12 @@ class Journal:
         """Open or create the journal at `path` for the run described by `identity`.
 
         Raises:
-            JournalError: if the file is not a journal, is corrupt, or belongs to another run
-                (naming the first setting that differs).
+            JournalError: if the file is not a journal (an empty file, or not SQLite: it is
+                never silently started afresh), is corrupt, or belongs to another run (naming
+                the first setting that differs).
         """
         self.path = Path(path)
+        _check_existing(self.path)
         try:
             self._db = sqlite3.connect(self.path, isolation_level=None)
             self._db.execute('PRAGMA journal_mode=WAL')

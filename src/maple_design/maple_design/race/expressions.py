@@ -17,6 +17,10 @@ Grammar, loosest binding first (R's precedence order)::
     unary   := '-' unary | '+' unary | atom
     atom    := NUMBER | STRING | TRUE | FALSE | NA | NAME | NAME '(' args ')' | '(' or ')'
 
+An expression holds at most `MAX_TOKENS` tokens nested at most `MAX_DEPTH` levels (parentheses,
+calls and unary operators), checked while parsing, so that neither the parser nor the evaluator
+of a hostile file can run out of stack.
+
 Categorical and ordinal values are strings, so as in R a comparison of a string with a number
 compares the number's text (`S0 == 0` is `S0 == "0"`; `a > 10` is lexicographic).
 """
@@ -42,6 +46,12 @@ _TOKEN = re.compile(
     r'|(?P<string>"[^"]*"|\'[^\']*\')'
     r'|(?P<name>[A-Za-z_.][A-Za-z0-9_.]*)'
     r'|(?P<op>%in%|==|!=|<=|>=|&&|\|\||[<>!&|+\-*/(),])')
+MAX_TOKENS = 256
+"""Most tokens in one expression (a parameter file's longest is a few dozen)."""
+MAX_DEPTH = 32
+"""Deepest nesting of parentheses, calls and unary operators in one expression."""
+MAX_NUMBER_LENGTH = 40
+"""Longest numeral (a float64 needs at most 24 characters)."""
 
 
 class ExpressionError(ValueError):
@@ -127,8 +137,14 @@ def tokenize(text: str) -> tuple[Token, ...]:
         if match is None:
             raise ExpressionError(f'unexpected character {text[position]!r}', position + 1)
         kind = match.lastgroup
+        if kind == 'number' and len(match.group()) > MAX_NUMBER_LENGTH:
+            raise ExpressionError(f'a number of more than {MAX_NUMBER_LENGTH} characters',
+                                  position + 1)
         if kind != 'space':
             tokens.append(Token(TokenKind(kind), match.group(), position + 1))
+        if len(tokens) > MAX_TOKENS:
+            raise ExpressionError(f'more than {MAX_TOKENS} tokens in one expression',
+                                  position + 1)
         position = match.end()
     tokens.append(Token(TokenKind.END, '', len(text) + 1))
     return tuple(tokens)
@@ -140,6 +156,17 @@ class _Parser:
 
     tokens: tuple[Token, ...]
     position: int = 0
+    depth: int = 0
+
+    def nested(self, parse: Callable[[], Node]) -> Node:
+        """Parse one level deeper with `parse`, refusing nesting beyond MAX_DEPTH."""
+        if self.depth >= MAX_DEPTH:
+            raise ExpressionError(f'nested deeper than {MAX_DEPTH} levels', self.peek().column)
+        self.depth += 1
+        try:
+            return parse()
+        finally:
+            self.depth -= 1
 
     def peek(self) -> Token:
         return self.tokens[self.position]
@@ -173,7 +200,7 @@ class _Parser:
 
     def negation(self) -> Node:
         if self.take('!') is not None:
-            return Unary('!', self.negation())
+            return Unary('!', self.nested(self.negation))
         return self.comparison()
 
     def comparison(self) -> Node:
@@ -191,7 +218,7 @@ class _Parser:
     def unary(self) -> Node:
         token = self.take('-', '+')
         if token is not None:
-            return Unary(token.text, self.unary())
+            return Unary(token.text, self.nested(self.unary))
         return self.atom()
 
     def atom(self) -> Node:
@@ -204,7 +231,7 @@ class _Parser:
         if token.kind is TokenKind.NAME:
             return self.name_or_call(token)
         if token.kind is TokenKind.OP and token.text == '(':
-            inner = self.disjunction()
+            inner = self.nested(self.disjunction)
             self.expect(')')
             return inner
         raise ExpressionError(f'unexpected {token.text or "end of expression"!r}', token.column)
@@ -219,9 +246,9 @@ class _Parser:
                 f'unknown function {token.text!r}; allowed: {", ".join(FUNCTIONS)}', token.column)
         args: list[Node] = []
         if self.take(')') is None:
-            args.append(self.disjunction())
+            args.append(self.nested(self.disjunction))
             while self.take(',') is not None:
-                args.append(self.disjunction())
+                args.append(self.nested(self.disjunction))
             self.expect(')')
         return Call(token.text, tuple(args))
 

@@ -153,9 +153,9 @@ def read_messages(path: Path | Recording,
                   only: frozenset[str] | None = None) -> Iterator[RecordedMessage]:
     """Yield every readable message of a recording (of the `only` topics) in log-time order."""
     recording = path if isinstance(path, Recording) else read_recording(path)
-    decoders = {type_name: cdr.decoder(type_name)
-                for type_name in {channel.type_name for channel in recording.channels}}
-    types = {channel.topic: channel.type_name for channel in recording.channels}
+    types = {channel.topic: channel.type_name for channel in recording.channels
+             if only is None or channel.topic in only}
+    decoders = {type_name: cdr.decoder(type_name) for type_name in set(types.values())}
     for message in recording.messages:
         if only is not None and message.topic not in only:
             continue

@@ -11,18 +11,29 @@ message before the damage, together with a line saying what is wrong.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
+import io
 import os
 from pathlib import Path
 import struct
-from typing import BinaryIO, Mapping
+from typing import BinaryIO, Iterator, Mapping
 
+import lz4.frame
 from mcap.exceptions import EndOfFile, McapError
-from mcap.records import Channel, Footer, Header, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import breakup_chunk, StreamReader
 import yaml
+import zstandard
 
-_READ_ERRORS = (McapError, ValueError, EOFError, OSError, struct.error, MemoryError)
+MAX_CHUNK_BYTES = 64 << 20
+"""Largest decompressed chunk read (64 MiB; rosbag2 and our writer make chunks of 1-4 MiB)."""
+MAX_DECOMPRESSED_BYTES = 1 << 30
+"""Most bytes a recording's chunks may decompress to in all (1 GiB)."""
+_DECOMPRESS_STEP = 1 << 20
+
+_READ_ERRORS = (McapError, ValueError, EOFError, OSError, struct.error, MemoryError,
+                zstandard.ZstdError, RuntimeError, yaml.YAMLError, UnicodeDecodeError)
 
 
 class RecordingError(ValueError):
@@ -78,10 +89,56 @@ class Recording:
     problem: str | None = None
 
 
+class ChunkSizeError(ValueError):
+    """A chunk that would decompress beyond the bounds (named in the message)."""
+
+
+def _decompressed(chunk: Chunk, limit: int) -> bytes:
+    """The chunk's records, decompressed to at most `limit` bytes (checked while expanding)."""
+    if chunk.compression == 'zstd':
+        reader = zstandard.ZstdDecompressor().stream_reader(io.BytesIO(chunk.data))
+        parts, size = [], 0
+        while size <= limit and (part := reader.read(_DECOMPRESS_STEP)):
+            parts.append(part)
+            size += len(part)
+        data = b''.join(parts)
+    elif chunk.compression == 'lz4':
+        data = lz4.frame.LZ4FrameDecompressor().decompress(chunk.data, max_length=limit + 1)
+    elif chunk.compression == '':
+        data = chunk.data
+    else:
+        raise ValueError(f'unknown chunk compression {chunk.compression[:20]!r}')
+    if len(data) > limit:
+        raise ChunkSizeError(f'a chunk expands beyond {limit} bytes')
+    return data
+
+
+def _records(stream: BinaryIO) -> Iterator[object]:
+    """The records of `stream`, chunks opened with their decompressed size bounded first."""
+    budget = MAX_DECOMPRESSED_BYTES
+    reader = StreamReader(stream, emit_chunks=True, validate_crcs=True,
+                          record_size_limit=MAX_DECOMPRESSED_BYTES)
+    for record in reader.records:
+        if not isinstance(record, Chunk):
+            yield record
+            continue
+        if record.uncompressed_size > min(MAX_CHUNK_BYTES, budget):
+            raise ChunkSizeError(f'a chunk of {record.uncompressed_size} bytes decompressed, '
+                                 f'more than the {MAX_CHUNK_BYTES} bytes a chunk may hold, or '
+                                 f'the {MAX_DECOMPRESSED_BYTES} of a recording')
+        data = _decompressed(record, record.uncompressed_size)
+        budget -= len(data)
+        yield from breakup_chunk(dataclasses.replace(record, compression='', data=data),
+                                 validate_crc=True)
+
+
 def _qos_of(metadata: Mapping[str, str]) -> tuple[bool, bool, int]:
     text = metadata.get('offered_qos_profiles', '')
-    profiles = yaml.safe_load(text) if text else None
-    if not profiles:
+    try:
+        profiles = yaml.safe_load(text[:4096]) if text else None
+    except yaml.YAMLError:
+        profiles = None
+    if not isinstance(profiles, list) or not profiles or not isinstance(profiles[0], dict):
         return True, False, 10
     profile = profiles[0]
     reliability, durability = str(profile.get('reliability')), str(profile.get('durability'))
@@ -163,7 +220,7 @@ def _scan_records(stream: BinaryIO, scan: _Scan) -> BaseException | None:
     """
     size, boundary = os.fstat(stream.fileno()).st_size, 0
     try:
-        for record in StreamReader(stream, validate_crcs=True).records:
+        for record in _records(stream):
             scan.take(record)
             boundary = stream.tell()
     except _READ_ERRORS as error:

@@ -25,6 +25,8 @@ from maple_controller.contract.topics import Qos
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.matching import SETTLE_S
 from maple_controller.ros.shutdown import shut_down, stopped_by_signals
+from maple_controller.user_input import InputError
+from maple_design.cli.arguments import ArgumentParser
 from maple_design.recording.episode_recording import episode_trace, recorded_mission
 from maple_design.recording.info import recording_info
 from maple_design.recording.mcap_reading import (
@@ -37,6 +39,10 @@ from maple_design.recording.mcap_reading import (
 from maple_design.recording.render import FORMATS, render_recording, RenderError
 from maple_sim.arena.mission import load_mission, MissionError
 
+MAX_RATE = 1000.0
+"""Fastest replay speed factor."""
+MAX_WAIT_S = 3600.0
+"""Longest wait for subscribers that may be asked for."""
 DELIVERY_TIMEOUT_S = 5.0
 """Longest wait, after the last message, for the readers to acknowledge everything."""
 
@@ -45,8 +51,8 @@ def message_class(type_name: str) -> type:
     """Return the generated class of 'pkg/msg/Type', or raise RecordingError naming it."""
     try:
         return topics.message_class(type_name)
-    except (ImportError, AttributeError) as error:
-        raise RecordingError(f'message type {type_name} is not installed') from error
+    except (ImportError, AttributeError, ValueError, TypeError) as error:
+        raise RecordingError(f'message type {type_name[:80]} is not installed') from error
 
 
 def channel_qos(channel: RecordedChannel) -> QoSProfile:
@@ -123,7 +129,7 @@ class ReplayNode(Node):
 
 def parse_arguments(argv: list[str]) -> argparse.Namespace:
     """Parse the command line (ROS arguments removed)."""
-    parser = argparse.ArgumentParser(prog='ros2 run maple_design replay', description=__doc__,
+    parser = ArgumentParser(prog='ros2 run maple_design replay', description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('recording', type=Path, help='an .mcap file')
     parser.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
@@ -138,8 +144,10 @@ def parse_arguments(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--mission', help='--render: the arena to draw (default: the mission '
                         'the recording names in its metadata)')
     args = parser.parse_args(argv)
-    if args.rate <= 0:
-        parser.error(f'--rate must be positive, got {args.rate}')
+    if not 0 < args.rate <= MAX_RATE:
+        parser.error(f'--rate must be in (0, {MAX_RATE:g}], got {args.rate}')
+    if not 0 <= args.wait <= MAX_WAIT_S:
+        parser.error(f'--wait must be in [0, {MAX_WAIT_S:g}] s, got {args.wait}')
     if args.render is not None and args.render.suffix.lower() not in FORMATS:
         parser.error(f'--render writes {", ".join(FORMATS)}, not {args.render.name}')
     return args
@@ -184,17 +192,40 @@ def main(argv: list[str] | None = None) -> int:
     return render(recording, args.render, args.mission)
 
 
+DRAWN_TOPICS = (topics.TRACKING_POSES, topics.TRACKING_SCORE)
+"""What `--render` draws: the overhead camera's poses and the score."""
+
+
+def check_drawable(recording: Recording) -> None:
+    """Raise unless `recording` holds the topics `--render` draws, of their types.
+
+    Raises:
+        RecordingError: naming the file and the topic missing (or of another type).
+    """
+    recorded = {channel.topic: channel.type_name for channel in recording.channels}
+    for topic in DRAWN_TOPICS:
+        type_name = recorded.get(topic.name)
+        if type_name is None:
+            raise RecordingError(f'{recording.path}: no {topic.name} topic, nothing to draw '
+                                 f'(--render draws {" and ".join(t.name for t in DRAWN_TOPICS)}'
+                                 '; --info lists what the recording holds)')
+        if type_name != topic.spec.type_name:
+            raise RecordingError(f'{recording.path}: {topic.name} is of type {type_name[:80]}, '
+                                 f'not {topic.spec.type_name}')
+
+
 def render(recording: Recording, out: Path, mission: str | None) -> int:
     """Draw the recorded episode to `out`; a problem is one line and exit status 2."""
     mission = mission or recorded_mission(recording)
     try:
+        check_drawable(recording)
         if mission is None:
             raise RecordingError(f'{recording.path}: names no mission in its metadata; '
                                  'give the arena with --mission')
         episode = recording.metadata.get('maple_design', {})
         title = f'{recording.path.name}: {episode.get("software", "")}'.strip(': ')
         render_recording(out, load_mission(mission), episode_trace(recording), title)
-    except (RenderError, RecordingError, MissionError, OSError) as error:
+    except (RenderError, RecordingError, MissionError, InputError, OSError) as error:
         print(f'replay: {error}', file=sys.stderr)
         return 2
     print(f'drew {out}')

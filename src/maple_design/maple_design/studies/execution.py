@@ -21,6 +21,7 @@ import json
 from pathlib import Path
 
 from maple_controller.software.automode_string import format_software, parse_software
+from maple_controller.user_input import excerpt, InputError, load_json, read_text_file
 from maple_design.design.design_run import POST_EVALUATION_CANDIDATE, post_evaluation_tasks
 from maple_design.design.evaluation import EpisodeSetup, Evaluee, JournaledEvaluator
 from maple_design.design.journal import Journal
@@ -90,15 +91,26 @@ def read_study_request(path: Path) -> StudyRequest:
     Raises:
         RunFolderError: if `path` holds no readable study request.
     """
+    file = path / STUDY_FILE
+    if not file.exists():
+        raise RunFolderError(f'{path} is not a study folder (no {STUDY_FILE})')
     try:
-        data = json.loads((path / STUDY_FILE).read_text())
-        request = StudyRequest(int(data['study']), str(data['scale']), tuple(data['missions']))
+        data = load_json(read_text_file(file), str(file))
+        if not isinstance(data, dict) or set(data) != {'study', 'scale', 'missions'}:
+            raise ValueError('expected an object of study, scale and missions')
+        if not isinstance(data['missions'], list) or not all(
+                isinstance(mission, str) for mission in data['missions']):
+            raise ValueError('missions must be a list of mission names')
+        if isinstance(data['study'], bool) or not isinstance(data['study'], int):
+            raise ValueError('study must be 1, 2 or 3')
+        request = StudyRequest(data['study'], str(data['scale']), tuple(data['missions']))
         request.plan()
         return request
-    except FileNotFoundError:
-        raise RunFolderError(f'{path} is not a study folder (no {STUDY_FILE})') from None
-    except (ValueError, TypeError, KeyError, PlanError) as error:
-        raise RunFolderError(f'{path / STUDY_FILE}: not a study request ({error})') from None
+    except InputError as error:
+        raise RunFolderError(str(error)) from None
+    except (ValueError, TypeError, PlanError) as error:
+        raise RunFolderError(f'{file}: not a study request ({excerpt(str(error), 120)})') \
+            from None
 
 
 def mission_text(plan: StudyPlan, mission: str, environment: str) -> str:
