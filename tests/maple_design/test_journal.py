@@ -46,5 +46,20 @@ def test_the_journal_of_another_run_is_refused_naming_the_difference(tmp_path):
 def test_a_file_that_is_not_a_journal_is_refused(tmp_path):
     path = tmp_path / 'journal.sqlite'
     path.write_bytes(b'definitely not sqlite' * 100)
+    with pytest.raises(JournalError, match='not an SQLite journal'):
+        Journal(path, IDENTITY)
+
+
+def test_a_damaged_database_is_refused(tmp_path):
+    path = tmp_path / 'journal.sqlite'
+    path.write_bytes(b'SQLite format 3\x00' + b'\xff' * 2000)
     with pytest.raises(JournalError, match='not a readable journal'):
         Journal(path, IDENTITY)
+
+
+def test_an_empty_journal_file_is_refused_rather_than_started_afresh_issue_24(tmp_path):
+    path = tmp_path / 'journal.sqlite'
+    path.write_bytes(b'')
+    with pytest.raises(JournalError, match=r'empty \(0 bytes\), not a journal'):
+        Journal(path, IDENTITY)
+    assert path.read_bytes() == b''

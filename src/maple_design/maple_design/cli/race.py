@@ -181,15 +181,16 @@ def requested_config(args: argparse.Namespace) -> RunConfig:
     return check_run_config(config, lambda name: OPTION_OF_FIELD.get(name, f'--{name}'))
 
 
-def given_options(args: argparse.Namespace, argv: list[str]) -> set[str]:
+def given_options(argv: list[str]) -> frozenset[str]:
     """The destinations of the options written on the command line (defaults excluded)."""
     explicit = parser()
     for action in explicit._actions:  # noqa: SLF001 - argparse has no public accessor
         action.default = argparse.SUPPRESS
-    return set(vars(explicit.parse_known_args(argv)[0]))
+    return frozenset(vars(explicit.parse_known_args(argv)[0]))
 
 
-def check_resume_options(args: argparse.Namespace, given: set[str], config: RunConfig) -> None:
+def check_resume_options(args: argparse.Namespace, given: frozenset[str],
+                         config: RunConfig) -> None:
     """Raise if an option given with --resume asks for something other than the run's own.
 
     Raises:
@@ -207,7 +208,8 @@ def check_resume_options(args: argparse.Namespace, given: set[str], config: RunC
                                  'a resumed run keeps its settings: drop the option')
 
 
-def prepare(args: argparse.Namespace, given: set[str]) -> tuple[RunConfig, Path]:
+def prepare(args: argparse.Namespace,
+            given: frozenset[str] = frozenset()) -> tuple[RunConfig, Path]:
     """Check the request and return the run's configuration and folder (created if new).
 
     The folder is made only once every input is valid: the settings, the mission, the method
@@ -352,7 +354,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.lookahead is not None:
             check_count('--lookahead', args.lookahead, 0, MAX_LOOKAHEAD)
         check_backend_options(backend_options(args))
-        config, folder = prepare(args, given_options(args, argv))
+        config, folder = prepare(args, given_options(argv))
         notice = digits_notice(config)
         if notice is not None:
             print(notice, file=sys.stderr)

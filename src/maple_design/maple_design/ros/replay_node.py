@@ -179,6 +179,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_arguments(rclpy.utilities.remove_ros_args(['replay', *raw])[1:])
     try:
         recording = read_recording(args.recording)
+        if args.render is not None:
+            check_drawable(recording)
     except RecordingError as error:
         print(f'replay: {error}', file=sys.stderr)
         return 2
@@ -218,7 +220,6 @@ def render(recording: Recording, out: Path, mission: str | None) -> int:
     """Draw the recorded episode to `out`; a problem is one line and exit status 2."""
     mission = mission or recorded_mission(recording)
     try:
-        check_drawable(recording)
         if mission is None:
             raise RecordingError(f'{recording.path}: names no mission in its metadata; '
                                  'give the arena with --mission')
