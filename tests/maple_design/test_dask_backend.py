@@ -242,7 +242,7 @@ QUEUE = 'cores: 8\nmemory: 16GB\njobs: 2\n'
 
 @pytest.mark.parametrize('text, field, problem', [
     ('cores: 8\nmemory: 16GB\njobs: 2\nquue: normal\n', 'quue', 'is unknown (allowed: queue'),
-    ('cores: eight\nmemory: 16GB\njobs: 2\n', 'cores', 'must be a positive integer'),
+    ('cores: eight\nmemory: 16GB\njobs: 2\n', 'cores', 'must be an integer in [1, 10000]'),
     ('cores: 8\njobs: 2\n', 'memory', 'is required with --cluster'),
     (QUEUE + 'processes: 16\n', 'processes', 'must not exceed cores (8)'),
     (QUEUE + 'job_script_prologue: source env.sh\n', 'job_script_prologue', 'must be a list'),

@@ -250,7 +250,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
     (['1', '--scale', 'huge'], "unknown scale 'huge'"),
     (['2', '--missions', 'atlantis'], "unknown mission 'atlantis'"),
     ([], 'say which study to run'),
-    (['1', '--batch-size', '0'], '--jobs and --batch-size must be at least 1'),
+    (['1', '--batch-size', '0'], '--batch-size must be in [1, 4096], got 0'),
 ])
 def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, message):
     out = tmp_path / 'study'

@@ -16,6 +16,7 @@ from dataclasses import asdict, fields
 import json
 from pathlib import Path
 import sys
+from types import MappingProxyType
 
 import yaml
 
@@ -89,10 +90,10 @@ USER_ERRORS = (MissionError, ObjectiveError, SoftwareError, SeedError, EpisodeEr
                ClusterConfigError, SettingsError, InputError, CountError, OSError)
 MAX_LOOKAHEAD = 65_536
 """Most episodes a race step is topped up to."""
-OPTION_OF_FIELD = {'post_eval': '--post-eval', 'record_count': '--record'}
+OPTION_OF_FIELD = MappingProxyType({'post_eval': '--post-eval', 'record_count': '--record'})
 """The command-line option of a `RunConfig` field spelt otherwise than `--<field>`."""
-RESUMED_OPTIONS = {field.name: OPTION_OF_FIELD.get(field.name, f'--{field.name}')
-                   for field in fields(RunConfig)}
+RESUMED_OPTIONS = MappingProxyType({field.name: OPTION_OF_FIELD.get(field.name, f'--{field.name}')
+                                    for field in fields(RunConfig)})
 """The options a resumed run takes from its config.json; given, they must agree with it."""
 
 
