@@ -24,6 +24,7 @@ from maple_controller.software.source import load_software
 from maple_controller.user_input import (
     excerpt,
     InputError,
+    load_json,
     load_yaml,
     MAX_NESTING_DEPTH,
     MAX_YAML_NODES,
@@ -169,3 +170,22 @@ def test_xml_software_files_are_read(tmp_path):
 def test_yaml_documents_are_what_safe_load_gives():
     text = 'a: &x [1, 2.5, {b: null}]\nc: *x\n'
     assert load_yaml(text, 'x.yaml') == yaml.safe_load(text)
+
+
+def test_json_nested_too_deep_is_refused_before_it_is_parsed_issue_24():
+    with pytest.raises(InputError, match='run.json: nested deeper than 64 levels'):
+        load_json('[' * 100_000, 'run.json')
+
+
+@pytest.mark.parametrize('text, message', [
+    ('{"a": 1', r'run.json: line 1, column 8: not valid JSON'),
+    ('{"a": ' + '9' * 5000 + '}', r'run.json: not valid JSON \(.*4300 digits'),
+])
+def test_bad_json_is_one_input_error_naming_the_file(text, message):
+    with pytest.raises(InputError, match=message):
+        load_json(text, 'run.json')
+
+
+def test_brackets_inside_json_strings_do_not_count_as_nesting():
+    text = r'{"a": "[[[[\"{{{{"}'
+    assert load_json(text, 'run.json', max_depth=1) == {'a': '[[[["{{{{'}

@@ -167,3 +167,14 @@ def parameter_spaces(draw):
 @given(space=parameter_spaces())
 def test_any_space_written_reads_back_equal(space):
     assert parse_parameters(format_parameters(space, with_digits=True)) == space
+
+
+@pytest.mark.parametrize('bound, words', [
+    ('(' * 20_000 + '2' + ')' * 20_000, 'more than 256 tokens'),
+    ('(' * 40 + '2' + ')' * 40, 'nested deeper than 32 levels'),
+    ('-' * 40 + '2', 'nested deeper than 32 levels'),
+    ('9' * 50, 'more than 40 characters'),
+])
+def test_a_hostile_expression_is_refused_before_it_can_exhaust_the_stack_issue_24(bound, words):
+    with pytest.raises(ParameterFileError, match=words):
+        parse_parameters(f'a "--a " i (1, "{bound}")\n', 'deep.txt')

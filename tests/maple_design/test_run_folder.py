@@ -5,11 +5,16 @@ from __future__ import annotations
 from dataclasses import asdict
 import json
 
+import pytest
+
 from maple_design.design.run_folder import (
+    check_run_config,
     create_run_folder,
     DESIGN_SUBSTEPS,
     read_run_config,
     RunConfig,
+    RunConfigError,
+    RunFolderError,
 )
 
 
@@ -49,3 +54,24 @@ def test_a_folder_written_before_the_iterations_and_digits_options_reads_as_the_
     config = read_run_config(folder)
     assert config.iterations is None and config.digits == 2
     assert 'iterations' not in config.identity() and 'digits' not in config.identity()
+
+
+@pytest.mark.parametrize('edit, message', [
+    ({'budget': '2000'}, "budget must be an integer in \\[1, 1000000\\], got '2000'"),
+    ({'post_eval': -1}, r'post_eval must be an integer in \[0, 10000\], got -1'),
+    ({'post_eval': 10**9}, r'post_eval must be an integer in \[0, 10000\]'),
+    ({'seed': True}, 'seed must be an integer'),
+    ({'profile': 'nope'}, 'profile must be one of automode'),
+    ({'iterations': 0}, r'iterations must be an integer in \[1, 1000\]'),
+    ({'colour': 'red'}, "unknown field 'colour'"),
+])
+def test_an_edited_config_is_checked_like_the_command_line_issue_24(tmp_path, edit, message):
+    written = {**asdict(RunConfig('maple', 'foraging', 5000, 1)), **edit}
+    (tmp_path / 'config.json').write_text(json.dumps(written))
+    with pytest.raises(RunFolderError, match=f'{tmp_path / "config.json"}: {message}'):
+        read_run_config(tmp_path)
+
+
+def test_the_command_line_and_the_file_name_a_field_their_own_way():
+    with pytest.raises(RunConfigError, match='--budget must be'):
+        check_run_config(RunConfig('maple', 'foraging', 0, 1), lambda name: f'--{name}')
