@@ -114,6 +114,16 @@ CASES = [
     ('race', ['--resume', '{H}/run', '--post-eval', '7']),
     ('race', ['--resume', '{H}/run', '--out', '{H}/elsewhere']),
     ('race', ['--resume', '{H}/nowhere']),
+    ('race', ['--resume', '{H}/bomb-mission']),
+    ('race', ['--resume', '{H}/fixed-parameters']),
+    ('race', ['--resume', '{H}/long-method']),
+    ('race', ['--mission', '/tmp']),
+    ('race', ['--method', 'chocolate', '--parameters', '{H}/missing.txt']),
+    ('race', ['--backend', 'dask', '--scheduler', 'tls://127.0.0.1:1', '--cluster-config',
+              '{H}/tls-missing.yaml']),
+    ('race', ['--backend', 'dask', '--scheduler', 'tls://[::1']),
+    ('race', ['--backend', 'dask', '--scheduler', 'local', '--cluster-config',
+              '{H}/long-key.yaml']),
     ('race', ['--resume', '/dev/null']),
     # episode
     ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--seeds',
@@ -130,6 +140,13 @@ CASES = [
     ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt',
                  '--robots-per-process', '0']),
     ('episode', ['--mission', 'foraging', '--software', '/dev/zero']),
+    ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--record',
+                 '{H}/software.txt']),
+    ('episode', ['--mission', 'foraging', '--software', '--fsm-config ' + 'x' * 100_000]),
+    ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--seeds',
+                 '1-' + '9' * 5000]),
+    ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--seeds',
+                 ','.join(['1'] * 10_000)]),
     ('episode', ['--mission', 'foraging', '--software', '{H}/utf16.txt']),
     ('episode', ['--mission', 'foraging', '--software', '{H}/bomb.yaml']),
     ('episode', ['--mission', 'foraging', '--software', '{H}/deep.yaml']),
@@ -148,6 +165,8 @@ CASES = [
     ('study', ['--resume', '{H}/study', '--scale', 'paper']),
     ('study', ['--resume', '{H}/study', '--out', '{H}/elsewhere']),
     ('study', []),
+    ('study', ['1', '--missions', 'atlantis']),
+    ('study', ['1', '--missions', *(['foraging'] * 3000)]),
     # replay
     ('replay', ['{H}/chatter.mcap', '--render', '{H}/out.png', '--mission', 'foraging']),
     ('replay', ['{H}/flipped-header.mcap', '--info']),
@@ -185,6 +204,9 @@ def _write_run_folders(folder: Path) -> None:
     (run_folder(folder / 'empty-journal') / 'journal.sqlite').write_bytes(b'')
     (run_folder(folder / 'text-journal') / 'journal.sqlite').write_text('evaluations\n' * 99)
     (run_folder(folder / 'directory-journal') / 'journal.sqlite').mkdir()
+    run_folder(folder / 'bomb-mission', {'mission': str(folder / 'bomb.yaml')})
+    run_folder(folder / 'fixed-parameters', {'parameters': str(folder / 'fixed.txt')})
+    run_folder(folder / 'long-method', {'method': 'm' * 100_000})
     write(folder, 'study/study.json', '{"study": 1, "scale": "tiny", "missions": ["foraging"]}')
     write(folder, 'study-deep/study.json', '{"study": ' + '[' * 50_000)
     write(folder, 'study-types/study.json', '{"study": "1", "scale": 3, "missions": "x"}')
@@ -209,6 +231,8 @@ def _write_inputs(folder: Path) -> None:
     write(folder, 'list.yaml', '- cores\n- 8\n')
     write(folder, 'no-tls.yaml', 'cores: 8\nmemory: 16GB\njobs: 2\nscheduler_interface: ib0\n')
     write(folder, 'many-jobs.yaml', 'cores: 8\nmemory: 16GB\njobs: 200000000\n')
+    write(folder, 'tls-missing.yaml', 'tls: {ca_file: nope.pem, cert: c.pem, key: k.pem}\n')
+    write(folder, 'long-key.yaml', 'k' * 5000 + ': 1\n')
     write(folder, 'software.txt', '--fsm-config --nstates 1 --s0 0 --rwm0 50\n')
     shipped = Path(__file__).parents[2] / 'src/maple_sim/maple_sim/missions/foraging.yaml'
     write(folder, 'long-mission.yaml', shipped.read_text().replace('duration_s: 120',
@@ -230,8 +254,8 @@ def _write_recordings(folder: Path, small_recording: Path) -> None:
 def hostile_folder(tmp_path_factory, small_recording) -> Path:
     """Every hostile file of the table, in one folder."""
     folder = tmp_path_factory.mktemp('hostile')
-    _write_run_folders(folder)
     _write_inputs(folder)
+    _write_run_folders(folder)
     _write_recordings(folder, small_recording)
     return folder
 

@@ -39,13 +39,13 @@ def split_address(address: str) -> tuple[str, str]:
     Raises:
         BackendError: unless `address` is tcp://HOST:PORT or tls://HOST:PORT.
     """
-    parts = urlsplit(address)
     try:
+        parts = urlsplit(address)
         port = parts.port
     except ValueError:
-        port = None
-    if parts.scheme not in SCHEMES or not parts.hostname or port is None:
-        raise BackendError(f'--scheduler {address!r}: expected tcp://HOST:PORT, '
+        parts, port = None, None
+    if parts is None or parts.scheme not in SCHEMES or not parts.hostname or port is None:
+        raise BackendError(f'--scheduler {address[:80]!r}: expected tcp://HOST:PORT, '
                            'tls://HOST:PORT or local')
     return parts.scheme, parts.hostname
 

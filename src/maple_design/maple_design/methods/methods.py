@@ -253,6 +253,6 @@ def method_by_name(name: str, objective: str | None = None) -> DesignMethod:
         MethodError: naming the unknown method (or objective) and the known ones.
     """
     if name not in METHODS:
-        raise MethodError(f'unknown method {name!r} (known: {", ".join(METHODS)})')
+        raise MethodError(f'unknown method {name[:40]!r} (known: {", ".join(METHODS)})')
     method = METHODS[name]
     return method if objective is None else method.for_objective(objective)

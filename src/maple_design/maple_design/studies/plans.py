@@ -201,7 +201,7 @@ def objective_of(mission: str) -> str:
         PlanError: naming the shipped missions, if `mission` is not one.
     """
     if mission not in shipped_missions():
-        raise PlanError(f'unknown mission {mission!r} (studies run shipped missions: '
+        raise PlanError(f'unknown mission {mission[:40]!r} (studies run shipped missions: '
                         f'{", ".join(shipped_missions())})')
     return cached_mission(mission).objective.name
 
@@ -225,6 +225,9 @@ def study_plan(study: int, scale: Scale, missions: Sequence[str] = MISSIONS) -> 
     study = parse_study(study)
     if not missions:
         raise PlanError('a study needs at least one mission')
+    if len(set(missions)) != len(missions):
+        repeated = next(m for m in missions if missions.count(m) > 1)
+        raise PlanError(f'mission {repeated[:40]!r} is given twice')
     settings = SCALES[scale]
     methods, budgets, count = _cells(study, settings)
     designs = tuple(
