@@ -82,6 +82,8 @@ CASES = [
     ('race', ['--method', 'chocolate', '--parameters', '{H}/forbid-all.txt']),
     ('race', ['--method', 'chocolate', '--parameters', '{H}/no-software.txt']),
     ('race', ['--method', 'chocolate', '--parameters', '{H}/empty.txt']),
+    ('race', ['--method', 'chocolate', '--parameters', '{H}/many-parameters.txt']),
+    ('race', ['--method', 'chocolate', '--parameters', '{H}/many-rules.txt']),
     ('race', ['--method', 'evostick', '--parameters', '{H}/grammar.txt']),
     # race: cluster configurations
     ('race', ['--backend', 'dask', '--cluster', 'slurm', '--cluster-config', '{H}/no-tls.yaml']),
@@ -225,6 +227,9 @@ def _write_inputs(folder: Path) -> None:
     write(folder, 'no-software.txt', 'NumStates "--fsm-config --nstates " c (1)\n'
           'S0 "--s0 " c (0, 1)\n')
     write(folder, 'empty.txt', '')
+    write(folder, 'many-parameters.txt', ''.join(f'p{i} "--p{i} " i (1, 10)\n'
+                                                 for i in range(30_000)))
+    write(folder, 'many-rules.txt', GRAMMAR + '[forbidden]\n' + 'NumStates > 9\n' * 30_000)
     write(folder, 'grammar.txt', GRAMMAR)
     write(folder, 'bomb.yaml', ALIAS_BOMB)
     write(folder, 'deep.yaml', 'a: ' + '[' * 5000)

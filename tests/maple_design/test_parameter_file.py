@@ -9,6 +9,8 @@ import pytest
 from maple_design.race.expressions import Expression
 from maple_design.race.parameter_file import (
     format_parameters,
+    MAX_FORBIDDEN_RULES,
+    MAX_PARAMETERS,
     ParameterFileError,
     parse_parameters,
 )
@@ -178,3 +180,12 @@ def test_any_space_written_reads_back_equal(space):
 def test_a_hostile_expression_is_refused_before_it_can_exhaust_the_stack_issue_24(bound, words):
     with pytest.raises(ParameterFileError, match=words):
         parse_parameters(f'a "--a " i (1, "{bound}")\n', 'deep.txt')
+
+
+def test_a_file_of_too_many_parameters_or_rules_is_refused_at_the_first_one_too_many_issue_24():
+    many = ''.join(f'p{i} "--p{i} " i (1, 10)\n' for i in range(MAX_PARAMETERS + 1))
+    with pytest.raises(ParameterFileError, match=f'many.txt:{MAX_PARAMETERS + 1}:1: more than'):
+        parse_parameters(many, 'many.txt')
+    rules = 'p "--p " i (1, 10)\n[forbidden]\n' + 'p > 100\n' * (MAX_FORBIDDEN_RULES + 1)
+    with pytest.raises(ParameterFileError, match=f'more than {MAX_FORBIDDEN_RULES} forbidden'):
+        parse_parameters(rules, 'rules.txt')

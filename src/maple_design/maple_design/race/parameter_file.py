@@ -53,6 +53,11 @@ class Section(enum.Enum):
     GLOBAL = '[global]'
 
 
+MAX_PARAMETERS = 500
+"""Most parameters a file may define (the largest shipped grammar, Chocolate's, has 133)."""
+MAX_FORBIDDEN_RULES = 1000
+"""Most `[forbidden]` rules (each is evaluated on every sampled configuration)."""
+
 _NAME = re.compile(r'\s*([A-Za-z_.][A-Za-z0-9_.]*)')
 _SWITCH = re.compile(r'\s*"([^"]*)"')
 _TYPE = re.compile(r'\s*([a-z]+)(\s*,\s*log)?(?=[\s(])')
@@ -220,7 +225,8 @@ def parse_parameters(text: str, source: str = '<text>',
         The space.
 
     Raises:
-        ParameterFileError: naming source, line and column of the first fault.
+        ParameterFileError: naming source, line and column of the first fault, or of the
+            parameter or rule beyond `MAX_PARAMETERS` or `MAX_FORBIDDEN_RULES`.
     """
     parameters, forbidden, section = [], [], Section.PARAMETERS
     for number, raw in enumerate(text.replace('\r\n', '\n').split('\n'), start=1):
@@ -231,8 +237,12 @@ def parse_parameters(text: str, source: str = '<text>',
         if stripped.lower() in {s.value for s in Section if s.value}:
             section = Section(stripped.lower())
         elif section is Section.PARAMETERS:
+            if len(parameters) == MAX_PARAMETERS:
+                raise line.fail(1, f'more than {MAX_PARAMETERS} parameters')
             parameters.append((line, _parse_parameter(line)))
         elif section is Section.FORBIDDEN:
+            if len(forbidden) == MAX_FORBIDDEN_RULES:
+                raise line.fail(1, f'more than {MAX_FORBIDDEN_RULES} forbidden rules')
             forbidden.append(_expression(line, line.text, 1))
         else:
             digits = _global_digits(line)
