@@ -6,7 +6,10 @@ Replay, `--info`, `--render`, `episode_recording.read_messages` and the tests al
 Pure (the mcap library only): what a topic is and when each message was logged; turning the
 bytes back into payloads is `cdr`'s job. The file is read front to back, record
 by record, so an unfinished (`.partial`), truncated or corrupted recording still gives every
-message before the damage, together with a line saying what is wrong.
+message before the damage, together with a line saying what is wrong. A chunk is opened only
+if its declared size is within `MAX_CHUNK_BYTES` (and the recording's `MAX_DECOMPRESSED_BYTES`),
+and its decompression stops at that size whatever the compressed data claims, so a small
+hostile file cannot take the machine's memory.
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ MAX_CHUNK_BYTES = 64 << 20
 """Largest decompressed chunk read (64 MiB; rosbag2 and our writer make chunks of 1-4 MiB)."""
 MAX_DECOMPRESSED_BYTES = 1 << 30
 """Most bytes a recording's chunks may decompress to in all (1 GiB)."""
+MAX_QOS_DEPTH = 1_000_000
+"""Deepest recorded publisher history replayed (a whole 3600 s episode is 36 000 steps)."""
 _DECOMPRESS_STEP = 1 << 20
 
 _READ_ERRORS = (McapError, ValueError, EOFError, OSError, struct.error, MemoryError,
@@ -180,9 +185,12 @@ class _Scan:
     def _channel(self, channel: Channel) -> RecordedChannel:
         schema = self.schemas.get(channel.schema_id)
         if schema is None or schema.encoding != 'ros2msg' or channel.message_encoding != 'cdr':
-            raise RecordingError(f'{self.path}: topic {channel.topic} is not a ROS 2 '
+            raise RecordingError(f'{self.path}: topic {channel.topic[:80]} is not a ROS 2 '
                                  '(ros2msg/cdr) channel')
         reliable, latched, depth = _qos_of(dict(channel.metadata))
+        if depth > MAX_QOS_DEPTH:
+            raise RecordingError(f'{self.path}: topic {channel.topic[:80]} has a QoS depth of '
+                                 f'{depth}, more than the {MAX_QOS_DEPTH} replay keeps')
         return RecordedChannel(channel.topic, schema.name, reliable, latched, depth)
 
 
