@@ -130,7 +130,10 @@ CASES = [
     # episode
     ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--seeds',
                  '1-1000000000']),
-    ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--seeds', '5-1']),
+    ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--seeds', '5-1',
+                 '--record', 'records']),
+    ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--record',
+                 'records', '--render', 'drawings/out.bmp']),
     ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--seeds', 'x']),
     ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--jobs', '0']),
     ('episode', ['--mission', 'foraging', '--software', '{H}/software.txt', '--jobs',
@@ -334,6 +337,7 @@ def test_a_hostile_input_is_one_line_and_a_failure(hostile_folder, tmp_path, com
     status, stderr = run_forked(command, arguments, tmp_path)
     assert_one_line_failure(status, stderr)
     assert not out.exists(), 'a run folder was made for a refused request'
+    assert not (tmp_path / 'records').exists() and not (tmp_path / 'drawings').exists()
     after = {path: path.stat().st_mtime_ns for path in hostile_folder.rglob('*')}
     assert after == before, 'a refused request changed or added files'
 

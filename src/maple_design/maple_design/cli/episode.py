@@ -85,13 +85,15 @@ def episode_specs(args: argparse.Namespace) -> list[EpisodeSpec]:
     check_count('--substeps', args.substeps, 1, MAX_SUBSTEPS)
     if args.robots_per_process is not None:
         check_count('--robots-per-process', args.robots_per_process, 1, MAX_ROBOTS)
-    if args.record is not None:
-        _check_writable(args.record)
+    seeds = parse_seed_ranges(args.seeds)
     if args.render is not None:
         check_render_path(args.render)
+    if args.record is not None:  # folders are made only once every input is valid
+        _check_writable(args.record)
+    if args.render is not None:
         _check_writable(args.render.parent)
     return [EpisodeSpec(args.mission, seed, software, args.profile, args.substeps)
-            for seed in parse_seed_ranges(args.seeds)]
+            for seed in seeds]
 
 
 def _check_writable(folder: Path) -> None:
