@@ -53,7 +53,8 @@ def chunk_bomb(path: Path, expanded_bytes: int, claimed_bytes: int) -> Path:
 def chatter_recording(path: Path) -> Path:
     """A valid recording of a topic no Maple command draws: /chatter, std_msgs/msg/String."""
     qos = '- history: 1\n  depth: 10\n  reliability: 1\n  durability: 2\n'
-    channel = ChannelSpec('/chatter', 'std_msgs/msg/String', 'string data\n', qos)
+    channel = ChannelSpec('/chatter', 'std_msgs/msg/String', 'string data\n', qos,
+                          'RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18')
     with RecordingWriter(path, [channel]) as writer:
         for step in range(20):
             writer.write('/chatter', b'\x00\x01\x00\x00\x06\x00\x00\x00hello\x00',
