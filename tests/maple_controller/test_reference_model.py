@@ -99,3 +99,16 @@ def test_any_command_built_from_valid_wheel_speeds_is_valid(command):
 def test_a_wheel_speed_beyond_the_limit_is_rejected():
     with pytest.raises(ReadingsError, match=r'wheel_speeds\[0, 0, 1\] = 0.13'):
         WheelCommand.from_wheel_speeds(np.array([[[0.1, 0.13]]]))
+
+
+@given(sensor_readings(max_episodes=4))
+def test_the_readings_of_some_episodes_are_those_episodes_frozen(readings):
+    episodes = np.arange(readings.num_episodes)[::-1]
+    subset = readings.of_episodes(episodes)
+    for field in ('proximity', 'light', 'ground', 'rab_received', 'rab_range_cm',
+                  'rab_bearing_rad'):
+        whole = getattr(readings, field)
+        assert getattr(subset, field).tobytes() == whole[episodes].tobytes()
+        assert not getattr(subset, field).flags.writeable
+    assert (subset.num_episodes, subset.num_robots) == (readings.num_episodes,
+                                                        readings.num_robots)

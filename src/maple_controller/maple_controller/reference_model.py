@@ -141,8 +141,12 @@ class SensorReadings:
         Args:
             episodes: (K,) int64 episode indices.
         """
-        return SensorReadings(*(np.take(getattr(self, field), episodes, axis=0)
-                                for field in READINGS_FIELDS))
+        subset = object.__new__(SensorReadings)  # a part of valid readings is valid: no checks
+        for field in READINGS_FIELDS:
+            array = np.take(getattr(self, field), episodes, axis=0)
+            array.setflags(write=False)
+            object.__setattr__(subset, field, array)
+        return subset
 
     def identical_to(self, other: SensorReadings) -> bool:
         """Return True when both hold the same values bit for bit (NaN-free by construction)."""
