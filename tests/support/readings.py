@@ -22,10 +22,11 @@ def unit_floats(shape: tuple[int, ...]) -> st.SearchStrategy[np.ndarray]:
 
 
 @st.composite
-def sensor_readings(draw: st.DrawFn, max_episodes: int = 2, max_robots: int = 5) -> SensorReadings:
+def sensor_readings(draw: st.DrawFn, max_episodes: int = 2, max_robots: int = 5,
+                    min_episodes: int = 1, min_robots: int = 1) -> SensorReadings:
     """Any valid readings of B episodes of N robots (S = N senders)."""
-    episodes = draw(st.integers(1, max_episodes))
-    robots = draw(st.integers(1, max_robots))
+    episodes = draw(st.integers(min_episodes, max_episodes))
+    robots = draw(st.integers(min_robots, max_robots))
     batch = (episodes, robots)
     received = draw(hnp.arrays(np.bool_, (*batch, robots)))
     low, high = RAB_RANGE_BOUNDS_CM

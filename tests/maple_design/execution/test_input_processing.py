@@ -51,11 +51,16 @@ def test_synthetic_episodes_give_the_numpy_inputs_at_every_step():
     assert compiled_inputs(sequence, ids).tobytes() == numpy_inputs(sequence, ids).tobytes()
 
 
+@st.composite
+def reading_sequences(draw: st.DrawFn) -> list:
+    """Up to 12 steps of any valid readings of one (B, N), B <= 2, N <= 4."""
+    episodes, robots = draw(st.integers(1, 2)), draw(st.integers(1, 4))
+    return draw(st.lists(sensor_readings(episodes, robots, episodes, robots), min_size=1,
+                         max_size=12))
+
+
 @settings(max_examples=40, deadline=None)
-@given(sequence=st.lists(sensor_readings(max_episodes=2, max_robots=4), min_size=1,
-                         max_size=12).filter(
-    lambda s: len({(r.num_episodes, r.num_robots) for r in s}) == 1),
-       shift=st.integers(0, 3))
+@given(sequence=reading_sequences(), shift=st.integers(0, 3))
 def test_any_readings_give_the_numpy_inputs_own_messages_and_zero_bearings_included(
         sequence, shift):
     shape = (sequence[0].num_episodes, sequence[0].num_robots)
