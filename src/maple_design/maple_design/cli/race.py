@@ -48,6 +48,7 @@ from maple_design.cli.arguments import (
 from maple_design.cli.progress import ProgressBar
 from maple_design.design.design_run import (
     check_design_budget,
+    check_user_space,
     default_lookahead,
     DesignOutcome,
     DesignRun,
@@ -75,7 +76,7 @@ from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
 from maple_design.episodes.spec import EpisodeSpec
 from maple_design.episodes.summary import ScoreSummary
 from maple_design.methods.evostick import EvolutionError
-from maple_design.methods.methods import MethodError, Optimiser
+from maple_design.methods.methods import DesignMethod, MethodError, Optimiser
 from maple_design.race.budget import BudgetError
 from maple_design.race.parameter_file import ParameterFileError
 from maple_design.race.parameter_space import DEFAULT_DIGITS, IRACE_DIGITS
@@ -209,6 +210,14 @@ def check_resume_options(args: argparse.Namespace, given: frozenset[str],
                                  'a resumed run keeps its settings: drop the option')
 
 
+def checked_method(config: RunConfig) -> DesignMethod:
+    """Return the run's method, its parameter file (if any) probed once, at the door."""
+    method = method_for_run(config)
+    if config.parameters is not None:
+        check_user_space(method, config.parameters)
+    return method
+
+
 def prepare(args: argparse.Namespace,
             given: frozenset[str] = frozenset()) -> tuple[RunConfig, Path]:
     """Check the request and return the run's configuration and folder (created if new).
@@ -219,11 +228,11 @@ def prepare(args: argparse.Namespace,
     if args.resume is not None:
         config = read_run_config(args.resume)
         check_resume_options(args, given, config)
-        method_for_run(config)
+        checked_method(config)
         return config, args.resume
     config = requested_config(args)
     objective_for(cached_mission(config.mission))
-    method = method_for_run(config)
+    method = checked_method(config)
     try:
         check_design_budget(method, config.budget, config.iterations)
     except BudgetError as error:

@@ -91,10 +91,8 @@ def method_for_run(config: RunConfig) -> DesignMethod:
     if method.optimiser is not Optimiser.ITERATED_RACE:
         raise MethodError(f'{config.method} has no parameter space: --parameters does not apply')
     text = read_text_file(config.parameters)
-    parse_parameters(text, config.parameters, config.digits)
-    resolved = dataclasses.replace(method, grammar=text, digits=config.digits)
-    check_user_space(resolved, config.parameters)
-    return resolved
+    parse_parameters(text, config.parameters, config.digits)  # its errors name the file
+    return dataclasses.replace(method, grammar=text, digits=config.digits)
 
 
 PROBED_CONFIGURATIONS = 32
