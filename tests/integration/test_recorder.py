@@ -8,9 +8,8 @@ import sys
 
 import pytest
 
-from maple_design.recording.episode_recording import EpisodeRecorder
 from maple_design.recording.mcap_reading import read_recording
-from maple_design.ros.contract_loopback import synthetic_contract_step
+from support.recordings import record_steps, synthetic_steps
 from support.ros_processes import in_loopback_namespace, ros_environment
 
 DRIVER = Path(__file__).parents[1] / 'support' / 'record_replay_driver.py'
@@ -28,13 +27,8 @@ def by_topic(path: Path) -> dict[str, list[bytes]]:
 
 def test_a_replayed_recording_records_back_to_the_same_messages(tmp_path):
     original = tmp_path / 'batch.mcap'
-    steps = [synthetic_contract_step(seed=4, num_robots=ROBOTS, step=t) for t in range(STEPS)]
-    recorder = EpisodeRecorder(original, ROBOTS, steps[0].markers)
-    for values in steps:
-        recorder.record_sensing(values.step, values.readings, 0)
-        recorder.record_commands(values.step, values.command, 0)
-        recorder.record_tracking(values.step, values.poses, 0, values.score)
-    recorder.close()
+    steps = synthetic_steps(4, ROBOTS, STEPS)
+    record_steps(original, ROBOTS, steps)
     copy = tmp_path / 'graph.mcap'
     command = [sys.executable, str(DRIVER), str(original), str(copy), '--robots', str(ROBOTS)]
     result = subprocess.run(['timeout', '-k', '5', '120', *in_loopback_namespace(command)],

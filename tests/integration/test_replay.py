@@ -9,9 +9,8 @@ import sys
 
 import pytest
 
-from maple_design.recording.episode_recording import EpisodeRecorder
 from maple_design.recording.mcap_reading import read_recording, RecordingError, replay_offsets_s
-from maple_design.ros.contract_loopback import synthetic_contract_step
+from support.recordings import record_steps, synthetic_steps
 from support.repository import WORKSPACE
 from support.ros_processes import in_loopback_namespace, ros_environment
 
@@ -20,14 +19,7 @@ ROBOTS, STEPS = 3, 10
 
 
 def record(path: Path) -> Path:
-    steps = [synthetic_contract_step(seed=9, num_robots=ROBOTS, step=t) for t in range(STEPS)]
-    recorder = EpisodeRecorder(path, ROBOTS, steps[0].markers)
-    for values in steps:
-        recorder.record_sensing(values.step, values.readings, 0)
-        recorder.record_commands(values.step, values.command, 0)
-        recorder.record_tracking(values.step, values.poses, 0, values.score)
-    recorder.close()
-    return path
+    return record_steps(path, ROBOTS, synthetic_steps(9, ROBOTS, STEPS))
 
 
 def same_cdr(sent: bytes, received: bytes) -> bool:

@@ -10,7 +10,6 @@ import pytest
 from maple_controller.contract import topics
 from maple_design.recording.episode_recording import (
     contract_channels,
-    EpisodeRecorder,
     read_messages,
     read_tracking,
     transforms_from_poses,
@@ -18,6 +17,7 @@ from maple_design.recording.episode_recording import (
 from maple_design.recording.mcap_file import RecordingWriter
 from maple_design.recording.mcap_reading import read_recording
 from maple_design.ros.contract_loopback import synthetic_contract_step
+from support.recordings import record_steps, synthetic_steps
 
 ROBOTS, STEPS = 4, 6
 
@@ -25,14 +25,8 @@ ROBOTS, STEPS = 4, 6
 @pytest.fixture
 def recording(tmp_path):
     path = tmp_path / 'episode.mcap'
-    steps = [synthetic_contract_step(seed=3, num_robots=ROBOTS, step=t) for t in range(STEPS)]
-    recorder = EpisodeRecorder(path, ROBOTS, steps[0].markers, {'mission': 'test'})
-    for values in steps:
-        recorder.record_sensing(values.step, values.readings, 0)
-        recorder.record_commands(values.step, values.command, 0)
-        recorder.record_tracking(values.step, values.poses, 0, values.score)
-    recorder.close()
-    return path, steps
+    steps = synthetic_steps(3, ROBOTS, STEPS)
+    return record_steps(path, ROBOTS, steps, {'mission': 'test'}), steps
 
 
 def test_the_recorded_poses_and_scores_are_the_values_recorded(recording):
@@ -87,12 +81,7 @@ def test_the_same_episode_records_to_the_same_bytes(tmp_path):
     files = []
     for folder in ('a', 'b'):  # the same name: rosbag2's metadata names the file
         path = tmp_path / folder / 'episode.mcap'
-        recorder = EpisodeRecorder(path, ROBOTS, step.markers)
-        recorder.record_sensing(step.step, step.readings, 0)
-        recorder.record_commands(step.step, step.command, 0)
-        recorder.record_tracking(step.step, step.poses, 0, step.score)
-        recorder.close()
-        files.append(path.read_bytes())
+        files.append(record_steps(path, ROBOTS, [step]).read_bytes())
     assert files[0] == files[1]
 
 

@@ -7,8 +7,8 @@ import json
 import pytest
 
 from maple_controller.contract import topics
-from maple_design.recording.episode_recording import EpisodeRecorder, read_messages
-from maple_design.ros.contract_loopback import synthetic_contract_step
+from maple_design.recording.episode_recording import read_messages
+from support.recordings import record_steps, synthetic_steps
 from support.repository import ROOT
 
 LAYOUT = ROOT / 'docs' / 'foxglove-layout.json'
@@ -24,12 +24,7 @@ def layout():
 def recorded(tmp_path_factory):
     """The first message of every topic of a one-step recording of 20 robots, as payloads."""
     path = tmp_path_factory.mktemp('layout') / 'step.mcap'
-    values = synthetic_contract_step(seed=2, num_robots=ROBOTS, step=0)
-    recorder = EpisodeRecorder(path, ROBOTS, values.markers)
-    recorder.record_sensing(0, values.readings, 0)
-    recorder.record_commands(0, values.command, 0)
-    recorder.record_tracking(0, values.poses, 0, values.score)
-    recorder.close()
+    record_steps(path, ROBOTS, synthetic_steps(2, ROBOTS, 1))
     first = {}
     for record in read_messages(path):
         first.setdefault(record.topic, record.payload)

@@ -14,14 +14,13 @@ import yaml
 
 from maple_controller.contract import topics
 from maple_controller.contract.schemas import qos_to_yaml, TYPE_HASHES
-from maple_design.recording.episode_recording import EpisodeRecorder
 from maple_design.recording.mcap_reading import read_recording
-from maple_design.ros.contract_loopback import synthetic_contract_step
 from support.recording_readers import (
     clouds_without_a_transform_to_the_arena,
     foxglove_decoded,
     rosbags_decoded,
 )
+from support.recordings import record_steps, synthetic_steps
 
 ROBOTS, STEPS = 3, 4
 
@@ -29,14 +28,7 @@ ROBOTS, STEPS = 3, 4
 @pytest.fixture(scope='module')
 def recording(tmp_path_factory):
     path = tmp_path_factory.mktemp('readers') / 'episode.mcap'
-    steps = [synthetic_contract_step(seed=6, num_robots=ROBOTS, step=t) for t in range(STEPS)]
-    recorder = EpisodeRecorder(path, ROBOTS, steps[0].markers, {'mission': 'test'})
-    for values in steps:
-        recorder.record_sensing(values.step, values.readings, 0)
-        recorder.record_commands(values.step, values.command, 0)
-        recorder.record_tracking(values.step, values.poses, 0, values.score)
-    recorder.close()
-    return path
+    return record_steps(path, ROBOTS, synthetic_steps(6, ROBOTS, STEPS), {'mission': 'test'})
 
 
 def our_counts(path):
