@@ -15,22 +15,21 @@ size after the other:
    its final poses must equal ours bit for bit (at the reference's 10 sub-steps only, the
    previous implementation's fixed count; with `--substeps` another count, this run is
    skipped);
-3. the same episodes again, stepped phase by phase as `BatchSimulation.step` does, timing
-   the sensing, the physics, and within the physics the bare pymunk stepping (the limit
-   pymunk sets; issue 3): each sub-step a `Space.step`, as a plain pymunk program steps.
-   Its final poses are checked equal to those of run 1.
+3. the same episodes again, sensed as `BatchSimulation` senses them but stepped as a plain
+   pymunk program steps (velocities set and bodies read through pymunk's attributes, each
+   sub-step a `Space.step`), timing the sensing and the bare pymunk stepping (the limit
+   pymunk sets; issues 3 and 23). Its final poses are checked equal to those of run 1.
+   "rest" is run 1's time less both: the wheel noise, the velocity write and the read.
 
-`BatchSimulation` itself runs the first sub-step of a control step through `Space.step` and
-the others through Chipmunk's `cpSpaceStep` (`EpisodeSpace.advance`), which skips pymunk's
-Python wrapper; part of its margin over bare stepping comes from there. So the script also
-prints, for twin episodes stepped side by side, what a control step of sub-steps costs both
-ways.
+`BatchSimulation` writes, steps and reads all its spaces in one compiled call that makes
+the C calls `Space.step` and `pymunk.batch` make (`maple_sim.physics.native`), without
+their Python wrappers; so the script also prints, for twin episodes stepped side by side,
+what one episode's control step costs both ways.
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 import hashlib
 import json
 import pathlib
@@ -43,7 +42,6 @@ import numpy as np
 
 from maple_controller.reference_model import CONTROL_PERIOD_S, MAX_WHEEL_SPEED_M_S, WheelCommand
 from maple_sim.arena.mission import load_mission, Mission
-from maple_sim.physics.batch import SpaceBatch
 from maple_sim.physics.epuck import body_velocity
 from maple_sim.physics.space import DEFAULT_SUBSTEPS, EpisodeSpace
 from maple_sim.placement import initial_poses
@@ -104,87 +102,89 @@ def run_batch(mission: Mission, seeds: list[int], steps: int, substeps: int
 
 def run_phases(mission: Mission, seeds: list[int], steps: int, substeps: int
                ) -> tuple[dict[str, float], RobotPoses]:
-    """Return sensing, physics and bare-stepping CPU times of the batch, phase by phase."""
+    """Return the sensing and bare-stepping CPU times of the batch, stepped as plain pymunk.
+
+    The same episodes as `run_batch`, sensed as `BatchSimulation` senses them, but with the
+    physics of a plain pymunk program: each control body's velocity set through its
+    attributes, a `Space.step` per sub-step (the time counted as pymunk's) and each body read
+    through its attributes (neither counted). Its final poses must equal `run_batch`'s.
+    """
     checked = seed_array(seeds)
     placed = initial_poses(mission, checked)
     episodes = [EpisodeSpace(mission.arena, placed.position_m[b], placed.yaw_rad[b], substeps)
                 for b in range(len(seeds))]
-    physics = SpaceBatch(episodes)
     sensing = BatchSensing((mission,) * len(seeds), checked, mission.num_robots)
     command = straight_ahead(len(seeds), mission.num_robots)
-    timer = _PhaseTimer(physics, episodes)
+    times = {'sensing': 0.0, 'pymunk': 0.0}
+    position, yaw = plain_poses(episodes)
     for step in range(steps + 1):
         if step > 0:
-            timer.drive(command, sensing, step - 1)
+            speeds = command.wheel_speeds() * sensing.keys.wheel_factors(step - 1)
+            set_velocities(episodes, *body_velocity(speeds, yaw))
+            times['pymunk'] += bare_stepping(episodes)
+            position, yaw = plain_poses(episodes)
         start = time.process_time()
-        sensing.sense(*physics.pose_arrays(), step)
-        timer.times['sensing'] += time.process_time() - start
-    position, yaw = physics.pose_arrays()
-    return timer.times, RobotPoses(position_m=position, yaw_rad=yaw)
+        sensing.sense(position, yaw, step)
+        times['sensing'] += time.process_time() - start
+    return times, RobotPoses(position_m=position, yaw_rad=yaw)
 
 
-class _PhaseTimer:
-    """Drives a SpaceBatch as BatchSimulation does, timing the physics and its pymunk part.
+def set_velocities(episodes: list[EpisodeSpace], linear: np.ndarray, angular: np.ndarray
+                   ) -> None:
+    """Set every control body's velocities through pymunk's attributes, (B, N, 2) and (B, N)."""
+    for episode, velocities, turns in zip(episodes, linear.tolist(), angular.tolist(),
+                                          strict=True):
+        for (_, control), velocity, turn in zip(episode.robots, velocities, turns,
+                                                strict=True):
+            control.velocity, control.angular_velocity = velocity, turn
 
-    Physics is the wheel noise, the velocity write, the sub-steps and the read; pymunk is
-    the sub-steps alone, each a bare `Space.step` (in place of `EpisodeSpace.advance`).
+
+def bare_stepping(episodes: list[EpisodeSpace]) -> float:
+    """Step every episode's sub-steps, each a `Space.step`; return the CPU seconds it took.
+
+    That is how a plain pymunk program steps.
     """
-
-    def __init__(self, physics: SpaceBatch, episodes: list[EpisodeSpace]) -> None:
-        self.physics, self.episodes = physics, episodes
-        self.times = {'sensing': 0.0, 'physics': 0.0, 'pymunk': 0.0}
-        for episode in episodes:  # time each episode's sub-steps inside SpaceBatch.drive
-            episode.advance = self._timed(bare_stepping(episode))  # type: ignore[method-assign]
-
-    def _timed(self, advance: Callable[[], None]) -> Callable[[], None]:
-        def timed() -> None:
-            start = time.process_time()
-            advance()
-            self.times['pymunk'] += time.process_time() - start
-        return timed
-
-    def drive(self, command: WheelCommand, sensing: BatchSensing, step: int) -> None:
-        start = time.process_time()
-        speeds = command.wheel_speeds() * sensing.keys.wheel_factors(step)
-        self.physics.drive(*body_velocity(speeds, self.physics.pose_arrays()[1]))
-        self.times['physics'] += time.process_time() - start
+    start = time.process_time()
+    for episode in episodes:
+        dt = CONTROL_PERIOD_S / episode.substeps
+        for _ in range(episode.substeps):
+            episode.space.step(dt)
+    return time.process_time() - start
 
 
-def bare_stepping(episode: EpisodeSpace) -> Callable[[], None]:
-    """Return a control step's sub-steps of `episode`, each a `Space.step` call.
-
-    That is how a plain pymunk program steps; `EpisodeSpace.advance` computes the same bits.
-    """
-    space, substeps = episode.space, episode.substeps
-    dt = CONTROL_PERIOD_S / substeps
-
-    def advance() -> None:
-        for _ in range(substeps):
-            space.step(dt)
-    return advance
+def plain_poses(episodes: list[EpisodeSpace]) -> tuple[np.ndarray, np.ndarray]:
+    """Read every e-puck through pymunk's attributes: (B, N, 2) centres, (B, N) yaws."""
+    position = np.array([[tuple(body.position) for body, _ in episode.robots]
+                         for episode in episodes])
+    angle = np.array([[body.angle for body, _ in episode.robots] for episode in episodes])
+    return position, np.remainder(angle + np.pi, 2.0 * np.pi) - np.pi
 
 
 def wrapper_cost(mission: Mission, steps: int, substeps: int) -> tuple[float, float]:
-    """Return the CPU microseconds of one `EpisodeSpace.drive`, with bare and with our sub-steps.
+    """Return the CPU microseconds of one episode's control step, plain pymunk and ours.
 
-    Twin episodes are stepped side by side, one with `bare_stepping`, one as the simulator
-    steps; their poses must stay equal.
+    Plain: the velocities set and the poses read through pymunk's attributes around a
+    `Space.step` per sub-step; ours: `EpisodeSpace.drive` (`physics.native`). Twin episodes
+    are stepped side by side; their poses must stay equal.
     """
     placed = initial_poses(mission, seed_array([1]))
     twins = [EpisodeSpace(mission.arena, placed.position_m[0], placed.yaw_rad[0], substeps)
              for _ in range(2)]
-    twins[0].advance = bare_stepping(twins[0])  # type: ignore[method-assign]
-    speeds = straight_ahead(1, mission.num_robots).wheel_speeds()[0]
+    speeds = straight_ahead(1, mission.num_robots).wheel_speeds()
     seconds = [0.0, 0.0]
+    _, yaw = plain_poses(twins[:1])
     for _ in range(steps):
-        for index, twin in enumerate(twins):
-            velocity = body_velocity(speeds, twin.pose_arrays()[1])
-            start = time.process_time()
-            twin.drive(*velocity)
-            seconds[index] += time.process_time() - start
-            twin.refresh()  # outside the timing, for both
-    if not twins[0].robot_poses().identical_to(twins[1].robot_poses()):
-        raise SystemExit('EpisodeSpace.advance ended elsewhere than bare Space.step')
+        start = time.process_time()
+        set_velocities(twins[:1], *body_velocity(speeds, yaw))
+        bare_stepping(twins[:1])
+        _, yaw = plain_poses(twins[:1])
+        seconds[0] += time.process_time() - start
+        velocity = body_velocity(speeds[0], twins[1].pose_arrays()[1])
+        start = time.process_time()
+        twins[1].drive(*velocity)
+        seconds[1] += time.process_time() - start
+    if plain_poses(twins[:1])[0][0].tobytes() != twins[1].poses()[0].tobytes():
+        raise SystemExit('EpisodeSpace.drive ended elsewhere than a plain pymunk program')
     return 1e6 * seconds[0] / steps, 1e6 * seconds[1] / steps
 
 
@@ -221,13 +221,13 @@ def main() -> None:
           f'{args.substeps} physics sub-steps, every robot straight ahead, CPU time; previous = '
           f'maple_sim at {args.baseline_rev}')
     print(f'{"B":>3} {"ep/s":>7} {"prev ep/s":>10} {"speed-up":>9} {"s/ep":>7} '
-          f'{"sensing s/ep":>13} {"physics s/ep":>13} {"pymunk s/ep":>12} {"beyond pymunk":>14}')
+          f'{"sensing s/ep":>13} {"pymunk s/ep":>12} {"rest s/ep":>10} {"beyond pymunk":>14}')
     for num_episodes in args.batch_sizes:
         _print_row(mission, args, num_episodes)
     plain, ours = wrapper_cost(mission, args.steps, args.substeps)
     print(f"one episode's control step ({args.substeps} sub-steps, velocity write and "
-          f'read): {plain:.1f} us with a Space.step per sub-step, {ours:.1f} us as '
-          f'EpisodeSpace.advance runs them (one Space.step, then cpSpaceStep)')
+          f'read): {plain:.1f} us as a plain pymunk program (attributes, a Space.step per '
+          f'sub-step), {ours:.1f} us through EpisodeSpace.drive (compiled, physics.native)')
 
 
 def _print_row(mission: Mission, args: argparse.Namespace, num_episodes: int) -> None:
@@ -239,10 +239,10 @@ def _print_row(mission: Mission, args: argparse.Namespace, num_episodes: int) ->
     previous, speed_up = _previous(mission, args, num_episodes, final, total)
     per_episode = {phase: seconds / num_episodes for phase, seconds in times.items()}
     beyond = (total / num_episodes - per_episode['pymunk']) / per_episode['pymunk']
+    rest = total / num_episodes - per_episode['pymunk'] - per_episode['sensing']
     print(f'{num_episodes:>3} {num_episodes / total:>7.3f} {previous} {speed_up:>9} '
           f'{total / num_episodes:>7.3f} {per_episode["sensing"]:>13.3f} '
-          f'{per_episode["physics"]:>13.3f} {per_episode["pymunk"]:>12.3f} '
-          f'{100.0 * beyond:>13.0f}%')
+          f'{per_episode["pymunk"]:>12.3f} {rest:>10.3f} {100.0 * beyond:>13.0f}%')
 
 
 

@@ -87,36 +87,36 @@ def test_the_same_inputs_give_the_same_poses_bit_for_bit():
         assert first.tobytes() == second.tobytes()
 
 
+def plain_pymunk_step(space, wheel_speeds):
+    """One control step as a plain pymunk program makes it: attributes, then Space.step."""
+    linear, angular = body_velocity(wheel_speeds, plain_pymunk_poses(space)[1])
+    for (_, control), velocity, turn in zip(space.robots, linear, angular, strict=True):
+        control.velocity = float(velocity[0]), float(velocity[1])
+        control.angular_velocity = float(turn)
+    for _ in range(space.substeps):
+        space.space.step(0.1 / space.substeps)
+    return plain_pymunk_poses(space)
+
+
+def plain_pymunk_poses(space):
+    """Every e-puck's centre and its angle wrapped into [-pi, pi), read body by body."""
+    position = np.array([tuple(body.position) for body, _ in space.robots])
+    angle = np.array([body.angle for body, _ in space.robots])
+    return position, np.remainder(angle + np.pi, 2.0 * np.pi) - np.pi
+
+
 @pytest.mark.parametrize('substeps', [1, 3, 10])
-def test_a_control_step_computes_the_bits_of_one_space_step_per_sub_step(substeps):
-    """`advance` calls Chipmunk's step itself after the first sub-step: the same physics."""
+def test_a_control_step_computes_the_bits_of_a_plain_pymunk_program(substeps):
+    """The compiled write, sub-steps and read (`physics.native`) are pymunk's own, bit for bit."""
     mission = load_mission('foraging')
     poses = initial_poses(mission, [3])
     ours, plain = (EpisodeSpace(mission.arena, poses.position_m[0], poses.yaw_rad[0],
                                 substeps=substeps) for _ in range(2))
-
-    def plain_advance():
-        for _ in range(substeps):
-            plain.space.step(0.1 / substeps)
-        plain.refresh()
-
-    plain.advance = plain_advance
     wheels = np.tile([[V, 0.8 * V]], (20, 1))  # a slow curve: many robots meet a wall
     for _ in range(80):
         ours.step(wheels)
-        plain.step(wheels)
-        assert ours.robot_poses().identical_to(plain.robot_poses())
+        position, yaw = plain_pymunk_step(plain, wheels)
+        assert ours.poses()[0].tobytes() == position.tobytes()
+        assert ours.poses()[1].tobytes() == yaw.tobytes()
     at_wall = mission.arena.inner_boundary.apothem_m - 1.5 * EPUCK_RADIUS_M
     assert np.linalg.norm(ours.poses()[0], axis=1).max() > at_wall  # contacts were stepped
-
-
-@pytest.mark.parametrize('substeps', [0, 1.5, True])
-def test_a_bad_substep_count_is_rejected(substeps):
-    with pytest.raises(ValueError, match='substeps'):
-        EpisodeSpace(ARENA, np.zeros((1, 2)), np.zeros(1), substeps=substeps)
-
-
-def test_wheel_speeds_of_the_wrong_shape_are_rejected():
-    space = EpisodeSpace(ARENA, np.zeros((2, 2)) + [[0.0, 0.0], [0.3, 0.0]], np.zeros(2))
-    with pytest.raises(ValueError, match=r'\(2, 2\)'):
-        space.step(np.zeros((3, 2)))

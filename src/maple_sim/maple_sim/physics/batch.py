@@ -1,4 +1,4 @@
-"""B episode spaces stepped together: one joined read and one write of all bodies per step.
+"""B episode spaces stepped together: one compiled call drives, steps and reads them all.
 
 Each episode keeps its own pymunk Space (so its result never depends on its batch); only the
 bookkeeping around the stepping is shared, so it costs a few numpy calls per step instead of
@@ -30,10 +30,12 @@ class SpaceBatch:
         counts = sorted({episode.num_robots for episode in self.episodes})
         if len(counts) != 1:
             raise ValueError(f'expected episodes of one robot count, got counts {counts}')
-        ids = [episode.robot_ids() for episode in self.episodes]
+        substeps = sorted({episode.substeps for episode in self.episodes})
+        if len(substeps) != 1:
+            raise ValueError(f'expected episodes of one sub-step count, got {substeps}')
+        self._substeps = substeps[0]
         self._records = BodyRecords(tuple(episode.space for episode in self.episodes),
-                                    np.stack([robot for robot, _ in ids]),
-                                    np.stack([control for _, control in ids]))
+                                    tuple(episode.robots for episode in self.episodes))
         self._records.read()
 
     def pose_arrays(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -53,7 +55,6 @@ class SpaceBatch:
             linear_m_s: (B, N, 2) float64 arena-frame velocities of the control bodies, m/s.
             angular_rad_s: (B, N) float64 angular velocities of the control bodies, rad/s.
         """
-        self._records.write_control_velocities(linear_m_s, angular_rad_s)
+        self._records.drive(linear_m_s, angular_rad_s, self._substeps)
         for episode in self.episodes:
-            episode.advance()
-        self._records.read()
+            episode.moved()

@@ -4,9 +4,9 @@ Each e-puck is a dynamic disc towed by a kinematic control body through a pivot 
 gear joint whose forces are capped (facts section e: max force 1.5, max torque 1.5), as the
 reference's dynamics2d differential steering does: the wheels set the control body's
 velocity once per control step, and collisions with walls and peers are what hold a robot
-back. Bodies are read and written with `pymunk.batch`, mapped by body id, since its rows
-come in Chipmunk's order and include the static body (ros2-pypi-notes, pymunk section):
-one read after each step and one write before it.
+back. A control step sets the control bodies' velocities, runs the sub-steps and reads the
+e-pucks' poses, each through Chipmunk's own functions, called from compiled code
+(`physics.native`).
 An episode owns its Space, so its result never depends on the batch it runs in.
 """
 
@@ -15,11 +15,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 import pymunk
-from pymunk._chipmunk import lib as chipmunk
-import pymunk.batch
 
 from maple_controller.reference_model import CONTROL_PERIOD_S
 from maple_sim.arena.geometry import Arena, WallBox
+from maple_sim.physics import native
 from maple_sim.physics.epuck import (
     body_velocity,
     EPUCK_ELASTICITY,
@@ -37,19 +36,14 @@ from maple_sim.poses import RobotPoses
 DEFAULT_SUBSTEPS = 10
 """Physics sub-steps per 0.1 s control step (the reference's 10 dynamics2d iterations)."""
 
-_Fields = pymunk.batch.BodyFields
-_STATE_FIELDS = (_Fields.BODY_ID | _Fields.ANGLE | _Fields.POSITION | _Fields.VELOCITY
-                 | _Fields.ANGULAR_VELOCITY)
-_VELOCITY_FIELDS = _Fields.VELOCITY | _Fields.ANGULAR_VELOCITY
 
 
 class EpisodeSpace:
     """The physics of one episode: walls, N e-puck bodies and their steering.
 
-    Bodies are read with one `pymunk.batch` call at most once per step, when `poses` or the
-    next step first needs them, and that read serves both, so a step costs one read and one
-    write. Move bodies only through this class (or call `refresh` after touching them
-    yourself). `physics.batch.SpaceBatch` reads and writes many episodes' spaces at once.
+    A step ends with a read of the e-pucks' poses, which `poses` returns until the next step.
+    Move bodies only through this class (or call `refresh` after touching them yourself).
+    `physics.batch.SpaceBatch` steps many episodes' spaces at once.
 
     Args:
         arena: the walls.
@@ -76,19 +70,13 @@ class EpisodeSpace:
             self.space.add(wall_shape(self.space.static_body, box))
         self.robots = [add_robot(self.space, p, float(a)) for p, a in zip(
             position_m, np.asarray(yaw_rad, dtype=np.float64), strict=True)]
-        robot_ids, control_ids = self.robot_ids()
-        self._records = BodyRecords((self.space,), robot_ids[None], control_ids[None])
+        self._records = BodyRecords((self.space,), (self.robots,))
         self._fresh = False
 
     @property
     def num_robots(self) -> int:
         """The number of e-pucks N."""
         return len(self.robots)
-
-    def robot_ids(self) -> tuple[NDArray[np.uintp], NDArray[np.uintp]]:
-        """Return the (N,) body ids of the e-pucks and the (N,) ids of their control bodies."""
-        return (np.array([body.id for body, _ in self.robots], dtype=np.uintp),
-                np.array([control.id for _, control in self.robots], dtype=np.uintp))
 
     def refresh(self) -> None:
         """Read every body from the Space again (needed only after moving bodies directly)."""
@@ -136,133 +124,63 @@ class EpisodeSpace:
             linear_m_s: (N, 2) float64 arena-frame velocities of the control bodies, m/s.
             angular_rad_s: (N,) float64 angular velocities of the control bodies, rad/s.
         """
-        self.pose_arrays()  # the write needs the current velocities of every body
-        self._records.write_control_velocities(linear_m_s[None], angular_rad_s[None])
-        self.advance()
+        self._records.drive(linear_m_s[None], angular_rad_s[None], self.substeps)
+        self._fresh = True
 
-    def advance(self) -> None:
-        """Run the physics sub-steps of one control step with the velocities as they are.
-
-        The first sub-step goes through pymunk's `Space.step`, which checks newly added bodies
-        and applies what its callbacks deferred; the others call Chipmunk's `cpSpaceStep`
-        itself, which is all `Space.step` does beyond that. Nothing here adds, removes or
-        calls back during a step, so the result is the same, bit for bit, and the wrapper's
-        Python cost is paid once per control step instead of once per sub-step
-        (`bench/bench_simulation.py` prints what it costs). `pymunk._chipmunk` is pymunk's
-        own binding of Chipmunk, not a public API: pymunk is pinned (7.4.0), and the
-        simulator's golden file (`tests/maple_sim/test_simulation_golden.py`) holds the bits
-        this must keep.
-        """
-        dt = CONTROL_PERIOD_S / self.substeps
-        self.space.step(dt)
-        space = self.space._space
-        for _ in range(self.substeps - 1):
-            chipmunk.cpSpaceStep(space, dt)
+    def moved(self) -> None:
+        """Mark the bodies as moved by someone else (a `SpaceBatch`): read them again first."""
         self._fresh = False
 
 
 class BodyRecords:
-    """The last `pymunk.batch` read of K episode spaces, with each robot's row in it.
+    """The e-puck bodies of K episode spaces as last read, driven and read in one call.
 
-    Rows come in Chipmunk's order with the static body among them, so they are mapped by
-    body id; the mapping is recomputed only when the ids or their order change. The K
-    spaces are read into one buffer, one after the other, and written from one array, so
-    what follows costs a few numpy calls whatever K is, and a step's read and write cost
-    one `pymunk.batch` call per space and nothing more per space.
+    Holds each space's and each body's Chipmunk address; a control step of the K spaces
+    (velocity write, sub-steps, read) is one compiled call whatever K is
+    (`physics.native`), so its cost beyond Chipmunk's stepping is a few numpy calls per
+    batch step. The Python objects (`EpisodeSpace.robots`) keep the bodies alive.
 
     Args:
         spaces: the K Spaces.
-        robot_ids: (K, N) body ids of each Space's e-pucks.
-        control_ids: (K, N) body ids of their control bodies.
+        robots: (K,) each Space's N (e-puck body, control body) pairs.
     """
 
-    def __init__(self, spaces: tuple[pymunk.Space, ...], robot_ids: NDArray[np.uintp],
-                 control_ids: NDArray[np.uintp]) -> None:
-        read, write = (pymunk.batch.get_body_layout(_STATE_FIELDS),
-                       pymunk.batch.get_body_layout(_VELOCITY_FIELDS))
-        self._stride = read.float_stride
-        self._angle_at, self._position_at = read[_Fields.ANGLE][0], read[_Fields.POSITION][0]
-        self._linear_at = write[_Fields.VELOCITY][0]
-        self._angular_at = write[_Fields.ANGULAR_VELOCITY][0]
-        self._velocity_columns = np.zeros(write.float_stride, dtype=np.intp)  # read column
-        self._velocity_columns[self._linear_at:self._linear_at + 2] = (  # of each written one
-            np.arange(2) + read[_Fields.VELOCITY][0])
-        self._velocity_columns[self._angular_at] = read[_Fields.ANGULAR_VELOCITY][0]
-        self._spaces, self._robot_ids, self._control_ids = spaces, robot_ids, control_ids
-        self._read = pymunk.batch.Buffer()
-        self._writes: tuple[pymunk.batch.Buffer, ...] = ()
-        self._ids = b''
-        self._robot_rows = self._control_rows = np.zeros((len(spaces), 0), dtype=np.intp)
-        self._floats = np.zeros((0, self._stride))
-        self._velocities = np.zeros((0, write.float_stride))  # the write buffers' storage
+    def __init__(self, spaces: tuple[pymunk.Space, ...],
+                 robots: tuple[list[tuple[pymunk.Body, pymunk.Body]], ...]) -> None:
+        self._spaces = np.array([native.address_of(space._space) for space in spaces],
+                                dtype=np.uint64)
+        self._bodies, self._controls = (
+            np.array([[native.address_of(pair[which]._body) for pair in episode]
+                      for episode in robots], dtype=np.uint64).reshape(len(spaces), -1)
+            for which in (0, 1))
         self.position_m = self.yaw_rad = np.zeros((len(spaces), 0))
 
     def read(self) -> None:
-        """Read every body's id, angle, position and velocities; set position_m and yaw_rad.
+        """Read every e-puck's position and angle; set position_m and yaw_rad.
 
         position_m is (K, N, 2) float64 metres and yaw_rad (K, N) float64 in [-pi, pi), both
         read-only and replaced (never changed) by the next read.
         """
-        self._read.clear()
-        for space in self._spaces:  # each read appends to the buffer
-            pymunk.batch.get_space_bodies(space, _STATE_FIELDS, self._read)
-        ids = bytes(self._read.int_buf())
-        if ids != self._ids:
-            self._map_rows(ids)
-        self._floats = np.frombuffer(bytes(self._read.float_buf()), dtype=np.float64
-                                     ).reshape(-1, self._stride)
-        position = self._floats[self._robot_rows, self._position_at:self._position_at + 2]
-        yaw = np.remainder(self._floats[self._robot_rows, self._angle_at] + np.pi,
-                           2.0 * np.pi) - np.pi
+        self._keep(*native.read(self._spaces, self._bodies))
+
+    def drive(self, linear: NDArray[np.float64], angular: NDArray[np.float64], substeps: int
+              ) -> None:
+        """Step every space one control step with its control bodies' velocities, then read.
+
+        Args:
+            linear: (K, N, 2) float64 arena-frame velocities of the control bodies, m/s.
+            angular: (K, N) float64 angular velocities of the control bodies, rad/s.
+            substeps: Chipmunk steps of CONTROL_PERIOD_S / substeps seconds each.
+        """
+        self._keep(*native.drive(self._spaces, self._controls, self._bodies, linear, angular,
+                                 substeps, CONTROL_PERIOD_S / substeps))
+
+    def _keep(self, position: NDArray[np.float64], angle: NDArray[np.float64]) -> None:
+        """Keep a read's centres and its angles wrapped into [-pi, pi), read-only."""
+        yaw = np.remainder(angle + np.pi, 2.0 * np.pi) - np.pi
         position.setflags(write=False)
         yaw.setflags(write=False)
         self.position_m, self.yaw_rad = position, yaw
-
-    def _map_rows(self, ids: bytes) -> None:
-        """Find each robot's and each control body's row in the joined read `ids`.
-
-        Each space is read again alone, to learn which rows are its own; the write buffers
-        are set to point into one array shaped as the joined read.
-        """
-        robot_rows, control_rows, starts, each = [], [], [0], []
-        for k, space in enumerate(self._spaces):
-            alone = pymunk.batch.Buffer()
-            pymunk.batch.get_space_bodies(space, _Fields.BODY_ID, alone)
-            each.append(bytes(alone.int_buf()))
-            found = np.frombuffer(each[-1], dtype=np.uintp)
-            robot_rows.append(starts[-1] + _rows_of(found, self._robot_ids[k]))
-            control_rows.append(starts[-1] + _rows_of(found, self._control_ids[k]))
-            starts.append(starts[-1] + found.size)
-        if b''.join(each) != ids:
-            raise RuntimeError('the bodies of the pymunk Spaces changed while being read')
-        self._robot_rows, self._control_rows = np.stack(robot_rows), np.stack(control_rows)
-        self._velocities = np.zeros((starts[-1], self._velocities.shape[1]))
-        self._writes = tuple(pymunk.batch.Buffer() for _ in self._spaces)
-        for k, buffer in enumerate(self._writes):
-            buffer.set_float_buf(self._velocities[starts[k]:starts[k + 1]])
-        self._ids = ids
-
-    def write_control_velocities(self, linear: NDArray[np.float64],
-                                 angular: NDArray[np.float64]) -> None:
-        """Set the (K, N, 2) velocities and (K, N) angular velocities of the control bodies.
-
-        Every other body keeps the velocities of the last read, which must be current.
-        """
-        velocities = self._velocities  # every body, write layout; the buffers point into it
-        np.take(self._floats, self._velocity_columns, axis=1, out=velocities)
-        velocities[self._control_rows, self._linear_at:self._linear_at + 2] = linear
-        velocities[self._control_rows, self._angular_at] = angular
-        for space, buffer in zip(self._spaces, self._writes, strict=True):
-            pymunk.batch.set_space_bodies(space, _VELOCITY_FIELDS, buffer)
-
-
-def _rows_of(ids: NDArray[np.uintp], wanted: NDArray[np.uintp]) -> NDArray[np.intp]:
-    """Return the row of each wanted body id in a batch record (ids come in any order)."""
-    order = np.argsort(ids)
-    found = order[np.searchsorted(ids, wanted, sorter=order)]
-    if not np.array_equal(ids[found], wanted):
-        raise RuntimeError('a body of the episode is missing from its pymunk Space')
-    return found
 
 
 def wall_shape(static_body: pymunk.Body, box: WallBox) -> pymunk.Poly:
