@@ -124,3 +124,17 @@ def test_crowded_swarms_at_the_walls_read_what_casting_everything_gives(seed):
     assert np.isfinite(hits).sum() > 100
     np.testing.assert_array_equal(hits, brute_force_hits(robots))
 
+
+
+@pytest.mark.parametrize('seed', range(12))
+def test_rays_grazing_overlapping_peers_and_corners_read_what_casting_everything_gives(seed):
+    # Overlapping bodies, centres past a face and clusters in a corner: the rays whose
+    # pre-selection of walls and peers is at its edges.
+    rng = np.random.default_rng(100 + seed)
+    corner = MISSION.arena.inner_boundary.circumradius_m * 0.97
+    centre = corner * np.array([np.cos(np.pi / 12), np.sin(np.pi / 12)])
+    position = centre + rng.uniform(-0.07, 0.07, size=(16, 20, 2))
+    robots = RobotPoses(position_m=position, yaw_rad=rng.uniform(-np.pi, np.pi, size=(16, 20)))
+    hits = ray_hit_distances(robots)
+    assert np.isfinite(hits).sum() > 500
+    np.testing.assert_array_equal(hits, brute_force_hits(robots))
