@@ -12,7 +12,6 @@ from maple_controller.reference_model import LABEL_ANGLES_RAD
 from maple_sim.arena.mission import load_mission, parse_mission
 from maple_sim.poses import RobotPoses
 from maple_sim.sensors.light import (
-    angular_weights,
     light_readings,
     LIGHT_SENSOR_HEIGHT_M,
     lights_of,
@@ -63,12 +62,14 @@ def test_a_robot_facing_the_light_reads_it_on_its_four_front_sensors():
     np.testing.assert_array_equal(values[2:6], 0.0)  # 90 .. 270 deg face away
 
 
-def test_the_weights_fall_linearly_to_zero_at_90_degrees_from_a_label_angle():
-    weights = angular_weights(np.array([LABEL_ANGLES_RAD[2], LABEL_ANGLES_RAD[2] + math.pi]))
-    assert weights[0, 2] == pytest.approx(1.0)
-    assert weights[1, 2] == 0.0
-    half = angular_weights(np.array([LABEL_ANGLES_RAD[2] + math.pi / 4]))
-    assert half[0, 2] == pytest.approx(0.5)
+@pytest.mark.parametrize(('off_label', 'weight'), [(0.0, 1.0), (math.pi / 4, 0.5),
+                                                    (-math.pi / 4, 0.5), (math.pi, 0.0)])
+def test_the_weights_fall_linearly_to_zero_at_90_degrees_from_a_label_angle(off_label, weight):
+    # The light lies due south of the robot, so its bearing is -pi / 2 - yaw.
+    yaw = (-math.pi / 2 - (LABEL_ANGLES_RAD[2] + off_label) + math.pi) % (2 * math.pi) - math.pi
+    value = light_values(poses([[0.0, -0.5]], [yaw]), FORAGING)[0, 0, 2]
+    base = math.exp(-2.0 * math.hypot(0.75, 0.75 - LIGHT_SENSOR_HEIGHT_M) / 5.0)
+    assert value == pytest.approx(weight * base, abs=1e-12)
 
 
 def test_a_robot_touching_the_robot_in_front_is_in_its_shadow():

@@ -7,9 +7,10 @@ code (numba), one call per sensor and step.
 
 They compute what the vectorised sensors computed, bit for bit: the same expressions in
 the same order, in float64 with no fast-math, and every pre-selection they skip was only
-ever a shortcut that cannot change a result (a wall or a peer out of a ray's reach). Three
-functions stay in numpy, outside these loops, because numba's (the C library's) differ from
-numpy's SIMD ones in the last place for some arguments: exp, arctan2 and log. The golden
+ever a shortcut that cannot change a result (a wall or a peer out of a ray's reach). The
+light kernel takes exp and atan2 from the C library, as numba compiles them; numpy's float64
+exp and arctan2 are the C library's too where its AVX-512 loops are off, as `ros2_ws/env.sh`
+sets for every process, so the readings did not move when that work left numpy. The golden
 file of `tests/maple_sim/test_simulation_golden.py` holds every reading and pose bit of 300
 steps.
 
@@ -201,14 +202,47 @@ def _hidden(entry: float, horizontal: float, climb: float, sensor_height: float,
     return entry <= horizontal and sensor_height + climb * entry <= obstacle_height
 
 
-@_kernel(numba.void(_F3, _F2, _F2, _F1, _B1, _F2, _F8, _F8, _F8, _F8, _written(_F8, 2),
-                    _written(_B1, 2), _written(_F8, 2), _written(_F8, 2)))
-def light_sight(position: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
-                light: FloatArray, outside: bool, walls: FloatArray, radius_squared: float,
-                sensor_height: float, robot_height: float, wall_height: float,
-                scaled: FloatArray, blocked: NDArray[np.bool_], bearing_y: FloatArray,
-                bearing_x: FloatArray) -> None:
-    """Write every robot's line of sight to one light: its length, whether it is hidden, where.
+@_compiled
+def _light_hidden(position: FloatArray, b: int, i: int, dx: float, dy: float,
+                  horizontal: float, climb: float, outside: bool, walls: FloatArray,
+                  radius_squared: float, sensor_height: float, robot_height: float,
+                  wall_height: float) -> bool:
+    """Return whether a peer's body (or, for a light outside, a wall) hides the light."""
+    x, y = position[b, i, 0], position[b, i, 1]
+    for j in range(position.shape[1]):
+        if j != i and _hidden(ray_circle_m(x, y, dx, dy, position[b, j, 0], position[b, j, 1],
+                                           radius_squared),
+                              horizontal, climb, sensor_height, robot_height):
+            return True
+    if outside:
+        for m in range(walls.shape[0]):
+            if _hidden(ray_segment_m(x, y, dx, dy, walls[m, 0], walls[m, 1], walls[m, 2],
+                                     walls[m, 3]),
+                       horizontal, climb, sensor_height, wall_height):
+                return True
+    return False
+
+
+@_compiled
+def _angular_weight(bearing: float, label_angle: float) -> float:
+    """Return the share of a light at `bearing` that the sensor at `label_angle` reads.
+
+    1 - 2 D / pi where D = |bearing - label angle| (wrapped to [0, pi]) < pi / 2, else 0.
+    """
+    gap = abs(np.remainder(bearing - label_angle + math.pi, 2.0 * math.pi) - math.pi)
+    return 1.0 - 2.0 * gap / math.pi if gap < math.pi / 2.0 else 0.0
+
+
+@_kernel(numba.void(_F3, _F2, _F2, _F1, _B1, _F2, _read(_F8, 1), _F1, _written(_F8, 3)))
+def add_light(position: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
+              light: FloatArray, outside: bool, walls: FloatArray, model: FloatArray,
+              label_angles: FloatArray, total: FloatArray) -> None:
+    """Add one light's noise-free readings to every robot's light sensors.
+
+    A robot whose line of sight to the light a peer's body or (for a light outside the
+    arena) a wall hides reads nothing of it; otherwise its base reading is
+    exp(-decay * d) for d = 3-D sensor-to-light distance / intensity up to the largest d,
+    spread over the sensors by `_angular_weight` of the light's bearing in its frame.
 
     Args:
         position: (B, N, 2) centres.
@@ -217,46 +251,32 @@ def light_sight(position: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
         light: (4,) [x, y, z, intensity] of the light.
         outside: whether the light lies outside the arena, so walls may hide it.
         walls: (M, 6) as `proximity_hits`.
-        radius_squared: a body's squared radius.
-        sensor_height: the height of the light sensors.
-        robot_height: the height of a robot body.
-        wall_height: the height of the walls.
-        scaled: (B, N) out, the 3-D sensor-to-light distance over the intensity.
-        blocked: (B, N) out, whether a peer's body or a wall hides the light.
-        bearing_y: (B, N) out, the first argument of the light's bearing in the robot frame,
-            arctan2(bearing_y, bearing_x).
-        bearing_x: (B, N) out, its second argument.
+        model: [radius squared of a body, sensor height, robot height, wall height, decay,
+            largest scaled distance].
+        label_angles: (K,) the sensors' label angles.
+        total: (B, N, K) in and out, the readings of the lights added so far.
     """
-    num_episodes, num_robots = cos_yaw.shape
+    radius_squared, sensor_height, robot_height, wall_height, decay, farthest = (
+        model[0], model[1], model[2], model[3], model[4], model[5])
     rise = light[2] - sensor_height
-    for b in range(num_episodes):
-        for i in range(num_robots):
-            x, y = position[b, i, 0], position[b, i, 1]
-            offset_x, offset_y = light[0] - x, light[1] - y
+    for b in range(cos_yaw.shape[0]):
+        for i in range(cos_yaw.shape[1]):
+            offset_x, offset_y = light[0] - position[b, i, 0], light[1] - position[b, i, 1]
             horizontal = math.hypot(offset_x, offset_y)
             if horizontal > 0.0:
                 dx, dy, climb = offset_x / horizontal, offset_y / horizontal, rise / horizontal
             else:
                 dx, dy, climb = 1.0, 0.0, rise / 1.0
-            scaled[b, i] = math.hypot(horizontal, rise) / light[3]
-            hidden = False
-            for j in range(num_robots):
-                if j != i and _hidden(ray_circle_m(x, y, dx, dy, position[b, j, 0],
-                                                   position[b, j, 1], radius_squared),
-                                      horizontal, climb, sensor_height, robot_height):
-                    hidden = True
-                    break
-            if outside and not hidden:
-                for m in range(walls.shape[0]):
-                    if _hidden(ray_segment_m(x, y, dx, dy, walls[m, 0], walls[m, 1],
-                                             walls[m, 2], walls[m, 3]),
-                               horizontal, climb, sensor_height, wall_height):
-                        hidden = True
-                        break
-            blocked[b, i] = hidden
+            scaled = math.hypot(horizontal, rise) / light[3]
+            if scaled > farthest or _light_hidden(
+                    position, b, i, dx, dy, horizontal, climb, outside, walls, radius_squared,
+                    sensor_height, robot_height, wall_height):
+                continue
+            base = math.exp(-decay * scaled)
             cos, sin = cos_yaw[b, i], sin_yaw[b, i]
-            bearing_y[b, i] = cos * offset_y - sin * offset_x
-            bearing_x[b, i] = cos * offset_x + sin * offset_y
+            bearing = math.atan2(cos * offset_y - sin * offset_x, cos * offset_x + sin * offset_y)
+            for k in range(label_angles.size):
+                total[b, i, k] = total[b, i, k] + base * _angular_weight(bearing, label_angles[k])
 
 
 @_kernel(numba.types.UniTuple(_INDICES, 3)(_F3, _read(_U8, 2), _U8, _F8, _F8, _F8))
@@ -299,25 +319,6 @@ def surviving_messages(position: FloatArray, loss_keys: NDArray[np.uint64], step
                     episode[count], receiver[count], sender[count] = b, j, i
                     count += 1
     return episode[:count], receiver[:count], sender[:count]
-
-
-@_kernel(numba.void(_F1, _F1, _written(_F8, 2)))
-def angular_weights(bearing: FloatArray, label_angles: FloatArray, weights: FloatArray
-                    ) -> None:
-    """Write the share of a light at each bearing that each light sensor reads.
-
-    1 - 2 D / pi where D = |bearing - label angle| (wrapped to [0, pi]) < pi / 2, else 0.
-
-    Args:
-        bearing: (P,) robot-frame bearings of the light.
-        label_angles: (K,) the sensors' label angles.
-        weights: (P, K) out.
-    """
-    for p in range(bearing.size):
-        for k in range(label_angles.size):
-            difference = bearing[p] - label_angles[k]
-            gap = abs(np.remainder(difference + math.pi, 2.0 * math.pi) - math.pi)
-            weights[p, k] = 1.0 - 2.0 * gap / math.pi if gap < math.pi / 2.0 else 0.0
 
 
 @_compiled

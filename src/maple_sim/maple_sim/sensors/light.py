@@ -30,7 +30,6 @@ from maple_sim.sensors import kernels
 from maple_sim.sensors.walls import WallGeometry
 
 FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 LIGHT_SENSOR_HEIGHT_M = 0.032
 """Height of the light sensors above the floor (the e-puck's IR ring, shared with proximity)."""
@@ -48,6 +47,9 @@ LIGHT_MAX_SCALED_DISTANCE = 2.5
 """A light farther than this (distance / intensity) contributes nothing."""
 
 _LABEL_ANGLES_RAD = np.asarray(LABEL_ANGLES_RAD, dtype=np.float64)
+_MODEL = np.array([EPUCK_RADIUS_M * EPUCK_RADIUS_M, LIGHT_SENSOR_HEIGHT_M, EPUCK_HEIGHT_M,
+                   WALL_HEIGHT_M, LIGHT_DECAY, LIGHT_MAX_SCALED_DISTANCE])
+"""The numbers of the light model, as `kernels.add_light` reads them."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,7 +59,7 @@ class LightGeometry:
     Attributes:
         light: the light.
         outside: True when the light lies outside the arena, so walls may hide it.
-        source: (4,) float64 [x, y, z, intensity], as `kernels.light_sight` reads it.
+        source: (4,) float64 [x, y, z, intensity], as `kernels.add_light` reads it.
     """
 
     light: Light
@@ -92,49 +94,6 @@ def light_readings(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatAr
     """
     total = np.zeros((*cos_yaw.shape, len(LABEL_ANGLES_RAD)))
     for light in lights:
-        sight = _sight(position_m, cos_yaw, sin_yaw, light, walls)
-        base = np.where(sight.scaled_distance <= LIGHT_MAX_SCALED_DISTANCE,
-                        np.exp(-LIGHT_DECAY * sight.scaled_distance), 0.0)
-        base = np.where(~sight.blocked, base, 0.0)
-        bearing = np.arctan2(sight.bearing_y, sight.bearing_x)  # receiver frame
-        total = total + base[..., None] * angular_weights(bearing)
+        kernels.add_light(position_m, cos_yaw, sin_yaw, light.source, light.outside,
+                          walls.faces, _MODEL, _LABEL_ANGLES_RAD, total)
     return total
-
-
-def angular_weights(bearing_rad: FloatArray) -> FloatArray:
-    """Return the share of a light at each bearing that each of the 8 sensors reads.
-
-    Args:
-        bearing_rad: (...) float64 robot-frame bearings of the light, radians.
-
-    Returns:
-        (..., 8) float64 in [0, 1]: 1 - 2 D / pi where D = |bearing - label angle| < pi / 2,
-        else 0.
-    """
-    bearing = np.ascontiguousarray(bearing_rad, dtype=np.float64)
-    weights = np.empty((*bearing.shape, _LABEL_ANGLES_RAD.size))
-    kernels.angular_weights(bearing.reshape(-1), _LABEL_ANGLES_RAD,
-                            weights.reshape(-1, _LABEL_ANGLES_RAD.size))
-    return weights
-
-
-@dataclass(frozen=True, eq=False)
-class _Sight:
-    """Every robot's line of sight to one light (B, N), as `kernels.light_sight` writes it."""
-
-    scaled_distance: FloatArray  # 3-D sensor-to-light distance / intensity
-    blocked: BoolArray  # a peer or a wall hides the light
-    bearing_y: FloatArray  # the light's bearing in the robot frame is arctan2(y, x)
-    bearing_x: FloatArray
-
-
-def _sight(position_m: FloatArray, cos_yaw: FloatArray, sin_yaw: FloatArray,
-           light: LightGeometry, walls: WallGeometry) -> _Sight:
-    shape = cos_yaw.shape
-    sight = _Sight(np.empty(shape), np.empty(shape, dtype=np.bool_), np.empty(shape),
-                   np.empty(shape))
-    kernels.light_sight(position_m, cos_yaw, sin_yaw, light.source, light.outside, walls.faces,
-                        EPUCK_RADIUS_M * EPUCK_RADIUS_M, LIGHT_SENSOR_HEIGHT_M, EPUCK_HEIGHT_M,
-                        WALL_HEIGHT_M, sight.scaled_distance, sight.blocked, sight.bearing_y,
-                        sight.bearing_x)
-    return sight
