@@ -22,8 +22,8 @@ size after the other:
    "rest" is run 1's time less both: the wheel noise, the velocity write and the read.
 
 `BatchSimulation` writes, steps and reads all its spaces in one compiled call that makes
-the C calls `Space.step` and `pymunk.batch` make (`maple_sim.physics.native`), without
-their Python wrappers; so the script also prints, for twin episodes stepped side by side,
+the C calls pymunk's setters, `Space.step` and getters make (`maple_sim.physics.native`),
+without their Python wrappers; so the script also prints, for twin episodes stepped side by side,
 what one episode's control step costs both ways.
 """
 

@@ -19,10 +19,13 @@ COORDINATES = st.floats(-2.0, 2.0)
 ANGLES = st.floats(0.0, 2.0 * math.pi)
 
 
-@given(key=KEYS, step=COUNTERS, draw=COUNTERS)
-def test_a_compiled_draw_equals_uniform_from_keys_for_any_key_step_and_draw(key, step, draw):
-    expected = uniform_from_keys(np.array([key], dtype=np.uint64), step, draw)[0]
-    assert kernels.uniform_draw(np.uint64(key), np.uint64(step), np.uint64(draw)) == expected
+@given(key=KEYS, step=COUNTERS, draws=st.integers(min_value=1, max_value=40))
+def test_a_compiled_draw_equals_uniform_from_keys_for_any_key_step_and_draw(key, step, draws):
+    keys = np.array([[key]], dtype=np.uint64)
+    compiled = np.empty((1, 1, draws))
+    kernels.uniform_draws(keys, step, compiled)
+    expected = uniform_from_keys(keys[..., None], step, np.arange(draws))
+    assert compiled.tobytes() == expected.tobytes()
 
 
 @given(seed=KEYS, step=st.integers(min_value=0, max_value=10**6))

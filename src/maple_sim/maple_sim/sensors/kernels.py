@@ -74,9 +74,9 @@ _INDICES = _written(_IP, 1)
 
 
 @_compiled
-def uniform_draw(key: np.uint64, step: np.uint64, draw: np.uint64) -> float:
-    """Return the uniform draw `randomness.uniform` makes for one key of `stream_keys`."""
-    return jit.unit_interval(jit.draw_round(jit.step_round(key, step), draw))
+def _stepped_draw(stepped: np.uint64, draw: np.uint64) -> float:
+    """Return `randomness.uniform`'s draw of a `stream_keys` key already stepped (step_round)."""
+    return jit.unit_interval(jit.draw_round(stepped, draw))
 
 
 @_kernel(numba.void(_read(_U8, 3), _U8, _I1, _F8, _written(_F8, 3)))
@@ -95,8 +95,9 @@ def sensor_noise(keys: NDArray[np.uint64], step: int, counts: NDArray[np.intp],
         for i in range(keys.shape[1]):
             column = 0
             for s in range(keys.shape[2]):
+                stepped = jit.step_round(keys[b, i, s], step)  # the same for every draw
                 for k in range(counts[s]):
-                    value = uniform_draw(keys[b, i, s], step, np.uint64(k))
+                    value = _stepped_draw(stepped, np.uint64(k))
                     noise[b, i, column] = level * (2.0 * value - 1.0)
                     column += 1
 
@@ -106,8 +107,9 @@ def uniform_draws(keys: NDArray[np.uint64], step: int, draws: FloatArray) -> Non
     """Write draws[b, i, k] = the uniform draw of `keys[b, i]` at (step, k) for every k."""
     for b in range(keys.shape[0]):
         for i in range(keys.shape[1]):
+            stepped = jit.step_round(keys[b, i], step)
             for k in range(draws.shape[2]):
-                draws[b, i, k] = uniform_draw(keys[b, i], step, np.uint64(k))
+                draws[b, i, k] = _stepped_draw(stepped, np.uint64(k))
 
 
 ray_circle_m = _compiled(geometry.ray_circle_distance_m)
@@ -303,6 +305,10 @@ def surviving_messages(position: FloatArray, loss_keys: NDArray[np.uint64], step
     episode = np.empty(capacity, dtype=np.intp)
     receiver = np.empty(capacity, dtype=np.intp)
     sender = np.empty(capacity, dtype=np.intp)
+    stepped = np.empty(loss_keys.shape, dtype=np.uint64)  # each receiver's key at this step
+    for b in range(num_episodes):
+        for i in range(num_robots):
+            stepped[b, i] = jit.step_round(loss_keys[b, i], step)
     count = 0
     for b in range(num_episodes):
         for i in range(num_robots):
@@ -312,10 +318,10 @@ def surviving_messages(position: FloatArray, loss_keys: NDArray[np.uint64], step
                 if (offset_x * offset_x + offset_y * offset_y > cutoff_squared
                         or not math.hypot(offset_x, offset_y) < max_range):
                     continue
-                if uniform_draw(loss_keys[b, i], step, np.uint64(j)) >= loss:
+                if _stepped_draw(stepped[b, i], np.uint64(j)) >= loss:
                     episode[count], receiver[count], sender[count] = b, i, j
                     count += 1
-                if uniform_draw(loss_keys[b, j], step, np.uint64(i)) >= loss:
+                if _stepped_draw(stepped[b, j], np.uint64(i)) >= loss:
                     episode[count], receiver[count], sender[count] = b, j, i
                     count += 1
     return episode[:count], receiver[:count], sender[:count]
