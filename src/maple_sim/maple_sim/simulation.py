@@ -28,6 +28,7 @@ from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.validation import ReadingsError
 from maple_sim.arena.mission import Mission
 from maple_sim.physics.batch import SpaceBatch
+from maple_sim.physics.chipmunk import ChipmunkSettings, REFERENCE_CHIPMUNK
 from maple_sim.physics.epuck import body_velocity
 from maple_sim.physics.space import DEFAULT_SUBSTEPS, EpisodeSpace
 from maple_sim.placement import initial_poses
@@ -42,15 +43,21 @@ class BatchSimulation:
 
     Args:
         substeps: physics sub-steps per 0.1 s control step (10, as the reference, by default).
+        chipmunk: Chipmunk's settings of every episode's Space (the reference's by default).
 
     Raises:
         ValueError: on a sub-step count that is not an integer >= 1.
+        TypeError: on `chipmunk` that is not a `ChipmunkSettings`.
     """
 
-    def __init__(self, substeps: int = DEFAULT_SUBSTEPS) -> None:
+    def __init__(self, substeps: int = DEFAULT_SUBSTEPS,
+                 chipmunk: ChipmunkSettings = REFERENCE_CHIPMUNK) -> None:
         if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
             raise ValueError(f'substeps must be an integer >= 1, got {substeps!r}')
+        if not isinstance(chipmunk, ChipmunkSettings):
+            raise TypeError(f'chipmunk must be a ChipmunkSettings, got {chipmunk!r}')
         self.substeps = int(substeps)
+        self.chipmunk = chipmunk
         self._sensing: BatchSensing | None = None
         self._physics: SpaceBatch | None = None
         self._wheels: WheelResponse | None = None
@@ -111,7 +118,7 @@ class BatchSimulation:
             placed = initial_poses(mission, checked[episodes])
             position[episodes], yaw[episodes] = placed.position_m, placed.yaw_rad
         self._spaces = tuple(
-            EpisodeSpace(mission.arena, position[b], yaw[b], self.substeps)
+            EpisodeSpace(mission.arena, position[b], yaw[b], self.substeps, self.chipmunk)
             for b, mission in enumerate(episode_missions))
         self._physics = SpaceBatch(self._spaces)
         self._sensing = BatchSensing(episode_missions, checked, num_robots)

@@ -25,7 +25,7 @@ from maple_tracking.objectives import objective_for
 
 
 class EpisodeError(ValueError):
-    """Episodes that cannot share a batch (profile, duration or sub-steps differ), or bad input."""
+    """Episodes that cannot share a batch (profile, duration or physics differ), or bad input."""
 
 
 def _check_batch(specs: Sequence[EpisodeSpec], missions: Sequence[Mission]) -> None:
@@ -35,6 +35,8 @@ def _check_batch(specs: Sequence[EpisodeSpec], missions: Sequence[Mission]) -> N
         raise EpisodeError('the episodes of one batch must share a module profile')
     if len({spec.substeps for spec in specs}) != 1:
         raise EpisodeError('the episodes of one batch must share the physics sub-steps')
+    if len({spec.chipmunk for spec in specs}) != 1:
+        raise EpisodeError('the episodes of one batch must share the Chipmunk settings')
     if len({(m.duration_steps, m.num_robots) for m in missions}) != 1:
         raise EpisodeError('the missions of one batch must share duration and swarm size')
 
@@ -73,7 +75,7 @@ def run_batch(specs: Sequence[EpisodeSpec],
     controller = make_design_controller([parse_software(spec.software) for spec in specs],
                                         specs[0].profile, num_robots=missions[0].num_robots)
     try:
-        simulation = BatchSimulation(substeps=specs[0].substeps)
+        simulation = BatchSimulation(substeps=specs[0].substeps, chipmunk=specs[0].chipmunk)
     except ValueError as error:
         raise EpisodeError(str(error)) from None
     readings = simulation.reset(missions, seeds)

@@ -15,6 +15,7 @@ from maple_controller.allocator import keep_freed_memory
 from maple_design.episodes.batch_runner import run_batch
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
 from maple_design.recording.episode_recording import BatchRecorder
+from maple_sim.physics.chipmunk import ChipmunkSettings
 
 DEFAULT_BATCH_SIZE = 64
 """Episodes a worker steps together at most. A batch's step has a fixed cost (a few hundred numpy
@@ -26,12 +27,16 @@ ProgressCallback = Callable[[int], None]
 
 
 def batches(specs: Sequence[EpisodeSpec], batch_size: int) -> Iterator[list[int]]:
-    """Yield lists of spec indices sharing mission, profile and sub-steps, `batch_size` at most."""
+    """Yield lists of spec indices sharing mission, profile and physics, `batch_size` at most.
+
+    Physics is the sub-steps and the Chipmunk settings.
+    """
     if batch_size < 1:
         raise ValueError(f'batch size must be at least 1, got {batch_size}')
-    groups: dict[tuple[str, str, int], list[int]] = {}
+    groups: dict[tuple[str, str, int, ChipmunkSettings], list[int]] = {}
     for index, spec in enumerate(specs):
-        groups.setdefault((spec.mission, spec.profile, spec.substeps), []).append(index)
+        key = (spec.mission, spec.profile, spec.substeps, spec.chipmunk)
+        groups.setdefault(key, []).append(index)
     for indices in groups.values():
         for start in range(0, len(indices), batch_size):
             yield indices[start:start + batch_size]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from maple_sim.physics.chipmunk import ChipmunkSettings, REFERENCE_CHIPMUNK
 from maple_sim.physics.space import DEFAULT_SUBSTEPS
 
 
@@ -17,6 +18,13 @@ class EpisodeSpec:
         software: the control software as its AutoMoDe string.
         profile: the module profile ('automode' or 'automode-bt-2018').
         substeps: physics sub-steps per control step (10, the reference's, by default).
+        chipmunk: Chipmunk's solver iterations, collision slop and spatial index (the
+            reference's by default); the batch path plays it, the graph path only the
+            reference's.
+
+    Raises:
+        TypeError: on `chipmunk` that is not a `ChipmunkSettings` (whose own values are
+            checked when it is made).
     """
 
     mission: str
@@ -24,6 +32,12 @@ class EpisodeSpec:
     software: str
     profile: str = 'automode'
     substeps: int = DEFAULT_SUBSTEPS
+    chipmunk: ChipmunkSettings = REFERENCE_CHIPMUNK
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.chipmunk, ChipmunkSettings):
+            raise TypeError(f'EpisodeSpec.chipmunk must be a ChipmunkSettings, got '
+                            f'{self.chipmunk!r}')
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,7 @@ from maple_controller.ros import topics
 from maple_design.episodes.missions import cached_mission
 from maple_design.episodes.spec import EpisodeResult, EpisodeSpec
 from maple_design.ros.dds_scope import host_only_environment
+from maple_sim.physics.chipmunk import REFERENCE_CHIPMUNK
 
 DOMAIN_IDS = range(1, 101)
 """Domain ids graph episodes may take (ROS_DOMAIN_ID 0 is left to the user's own graph)."""
@@ -258,7 +259,12 @@ def run_graph_episode(spec: EpisodeSpec, robots_per_process: int | None = None,
 
     Raises:
         GraphError: naming the process that failed, or the timeout.
+        ValueError: on Chipmunk settings other than the reference's (the simulator node
+            plays only those).
     """
+    if spec.chipmunk != REFERENCE_CHIPMUNK:
+        raise ValueError(f'a graph episode plays the reference Chipmunk settings only, got '
+                         f'chipmunk={spec.chipmunk.label()}; run it through the batch path')
     mission = cached_mission(spec.mission)
     per_process = robots_per_process or mission.num_robots
     with free_domain_id() as domain_id, tempfile.TemporaryDirectory() as scratch:

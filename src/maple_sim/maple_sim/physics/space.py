@@ -20,6 +20,7 @@ import pymunk.batch
 
 from maple_controller.reference_model import CONTROL_PERIOD_S
 from maple_sim.arena.geometry import Arena, WallBox
+from maple_sim.physics.chipmunk import ChipmunkSettings, REFERENCE_CHIPMUNK
 from maple_sim.physics.epuck import (
     body_velocity,
     EPUCK_ELASTICITY,
@@ -56,13 +57,17 @@ class EpisodeSpace:
         position_m: (N, 2) float64 initial centres, metres.
         yaw_rad: (N,) float64 initial headings, radians.
         substeps: physics steps per control step, >= 1.
+        chipmunk: the Space's solver iterations, collision slop and spatial index (the
+            reference's, which are pymunk's defaults, unless told otherwise).
 
     Raises:
         ValueError: on mismatched shapes or a sub-step count below 1.
+        TypeError: on `chipmunk` that is not a `ChipmunkSettings`.
     """
 
     def __init__(self, arena: Arena, position_m: NDArray[np.float64],
-                 yaw_rad: NDArray[np.float64], substeps: int = DEFAULT_SUBSTEPS) -> None:
+                 yaw_rad: NDArray[np.float64], substeps: int = DEFAULT_SUBSTEPS,
+                 chipmunk: ChipmunkSettings = REFERENCE_CHIPMUNK) -> None:
         position_m = np.asarray(position_m, dtype=np.float64)
         if position_m.ndim != 2 or position_m.shape[1] != 2 or \
                 np.shape(yaw_rad) != position_m.shape[:1]:
@@ -70,8 +75,12 @@ class EpisodeSpace:
                              f'{position_m.shape} and {np.shape(yaw_rad)}')
         if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
             raise ValueError(f'substeps must be an integer >= 1, got {substeps!r}')
+        if not isinstance(chipmunk, ChipmunkSettings):
+            raise TypeError(f'chipmunk must be a ChipmunkSettings, got {chipmunk!r}')
         self.substeps = int(substeps)
+        self.chipmunk = chipmunk
         self.space = pymunk.Space()
+        chipmunk.configure(self.space)
         for box in arena.wall_boxes():
             self.space.add(wall_shape(self.space.static_body, box))
         self.robots = [add_robot(self.space, p, float(a)) for p, a in zip(
