@@ -25,9 +25,9 @@ import sys
 import time
 
 from bench_batch_limit import sampled_specs
+from bench_simulation import bare_stepping, plain_poses, set_velocities
 import numpy as np
 
-from maple_controller.reference_model import CONTROL_PERIOD_S
 from maple_design.design.run_folder import DESIGN_SUBSTEPS
 from maple_design.episodes.batch_runner import run_batch
 from maple_design.episodes.missions import cached_mission
@@ -75,7 +75,7 @@ def full_stack(specs: list[EpisodeSpec]) -> tuple[float, RecordedPhysics]:
     return seconds, physics
 
 
-def bare_stepping(specs: list[EpisodeSpec], physics: RecordedPhysics) -> float:
+def replayed_stepping(specs: list[EpisodeSpec], physics: RecordedPhysics) -> float:
     """Return run 2's CPU seconds of `Space.step`, checking it ends where run 1 ended."""
     episodes = []
     for spec in specs:
@@ -85,19 +85,9 @@ def bare_stepping(specs: list[EpisodeSpec], physics: RecordedPhysics) -> float:
                                      spec.substeps))
     seconds = 0.0
     for linear, angular in physics.velocities:
-        for episode, velocities, turns in zip(episodes, linear.tolist(), angular.tolist(),
-                                              strict=True):
-            for (_, control), velocity, turn in zip(episode.robots, velocities, turns,
-                                                    strict=True):
-                control.velocity, control.angular_velocity = velocity, turn
-        start = time.process_time()
-        for episode in episodes:
-            dt = CONTROL_PERIOD_S / episode.substeps
-            for _ in range(episode.substeps):
-                episode.space.step(dt)
-        seconds += time.process_time() - start
-    final = np.array([[tuple(body.position) for body, _ in episode.robots]
-                      for episode in episodes])
+        set_velocities(episodes, linear, angular)
+        seconds += bare_stepping(episodes)
+    final, _ = plain_poses(episodes)
     assert physics.last is not None
     if final.tobytes() != physics.last[0].tobytes():
         raise SystemExit('the plain pymunk replay ended elsewhere than the full stack')
@@ -120,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f'{"full stack":>11} {"physics calls":>14} {"bare pymunk":>12} {"ratio":>6}')
     for _ in range(args.repeats):
         total, physics = full_stack(specs)
-        bare = bare_stepping(specs, physics)
+        bare = replayed_stepping(specs, physics)
         count = len(specs)
         print(f'{total / count:>11.4f} {physics.seconds / count:>14.4f} {bare / count:>12.4f} '
               f'{total / bare:>6.2f}')
