@@ -28,14 +28,14 @@ written to `--out`.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Iterator, Sequence
-import contextlib
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 import sys
 import time
-from typing import Any
 
+import _bench_path  # noqa: F401 (puts bench/ on the path for bench_physics_share)
+from bench_physics_share import RecordedPhysics
 from fidelity import FidelityCase, load_cases  # experiments/ is this script's folder
 import numpy as np
 from scipy.stats import ranksums
@@ -45,7 +45,6 @@ from maple_design.design.run_folder import DESIGN_SUBSTEPS
 from maple_design.episodes.batch_runner import run_batch
 from maple_design.episodes.process_pool import run_episodes
 from maple_design.episodes.spec import EpisodeSpec
-from maple_sim.physics import native
 from maple_sim.physics.chipmunk import ChipmunkSettings, REFERENCE_CHIPMUNK
 from maple_sim.physics.epuck import EPUCK_RADIUS_M
 
@@ -117,28 +116,6 @@ def throughput_specs(cases: Sequence[FidelityCase], chipmunk: ChipmunkSettings
             for k in range(THROUGHPUT_EPISODES)]
 
 
-@contextlib.contextmanager
-def timed_stepping() -> Iterator[list[float]]:
-    """Time every `native.drive` (the pymunk stepping) in this process meanwhile.
-
-    Yields a one-element list holding the CPU seconds spent in it so far.
-    """
-    spent = [0.0]
-    original = native.drive
-
-    def drive(*arguments: Any) -> tuple[np.ndarray, np.ndarray]:
-        start = time.process_time()
-        result = original(*arguments)
-        spent[0] += time.process_time() - start
-        return result
-
-    native.drive = drive  # type: ignore[assignment]
-    try:
-        yield spent
-    finally:
-        native.drive = original  # type: ignore[assignment]
-
-
 def throughputs(settings: Sequence[Setting], cases: Sequence[FidelityCase]
                 ) -> tuple[dict[str, list[float]], dict[str, float]]:
     """Return each setting's episodes per CPU second by round, and its pymunk s per episode.
@@ -158,9 +135,9 @@ def throughputs(settings: Sequence[Setting], cases: Sequence[FidelityCase]
     pymunk = {}
     for setting in settings:
         specs = throughput_specs(cases, setting.chipmunk)
-        with timed_stepping() as spent:
+        with RecordedPhysics() as physics:
             run_batch(specs)
-        pymunk[setting.name] = spent[0] / len(specs)
+        pymunk[setting.name] = physics.seconds / len(specs)
     return rounds, pymunk
 
 

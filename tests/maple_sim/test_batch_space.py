@@ -59,9 +59,16 @@ def test_a_space_batch_needs_episodes_of_one_robot_count():
         SpaceBatch([])
 
 
-def test_an_episode_space_rereads_bodies_moved_directly_after_refresh():
+def test_an_episode_space_rereads_bodies_moved_directly():
     space = spaces([1])[0]
     body, _ = space.robots[0]
     body.position = 0.25, -0.5
-    space.refresh()
     np.testing.assert_array_equal(space.poses()[0][0], [0.25, -0.5])
+
+
+def test_an_episode_of_a_space_batch_reads_the_poses_the_batch_stepped_it_to():
+    episodes = spaces([1, 2])
+    batch = SpaceBatch(episodes)
+    batch.drive(np.full((2, 20, 2), 0.05), np.zeros((2, 20)))
+    for b, episode in enumerate(episodes):
+        assert episode.poses()[0].tobytes() == batch.pose_arrays()[0][b].tobytes()

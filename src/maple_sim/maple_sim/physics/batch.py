@@ -56,5 +56,3 @@ class SpaceBatch:
             angular_rad_s: (B, N) float64 angular velocities of the control bodies, rad/s.
         """
         self._records.drive(linear_m_s, angular_rad_s, self._substeps)
-        for episode in self.episodes:
-            episode.moved()

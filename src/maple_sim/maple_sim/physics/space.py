@@ -41,9 +41,9 @@ DEFAULT_SUBSTEPS = 10
 class EpisodeSpace:
     """The physics of one episode: walls, N e-puck bodies and their steering.
 
-    A step ends with a read of the e-pucks' poses, which `poses` returns until the next step.
-    Move bodies only through this class (or call `refresh` after touching them yourself).
-    `physics.batch.SpaceBatch` steps many episodes' spaces at once.
+    The e-pucks' poses are read from the Space whenever they are asked for, so they are
+    current however the bodies moved (by this class, by `physics.batch.SpaceBatch`, which
+    steps many episodes' spaces at once, or by hand).
 
     Args:
         arena: the walls.
@@ -79,17 +79,11 @@ class EpisodeSpace:
         self.robots = [add_robot(self.space, p, float(a)) for p, a in zip(
             position_m, np.asarray(yaw_rad, dtype=np.float64), strict=True)]
         self._records = BodyRecords((self.space,), (self.robots,))
-        self._fresh = False
 
     @property
     def num_robots(self) -> int:
         """The number of e-pucks N."""
         return len(self.robots)
-
-    def refresh(self) -> None:
-        """Read every body from the Space again (needed only after moving bodies directly)."""
-        self._records.read()
-        self._fresh = True
 
     def poses(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Return (N, 2) float64 centres in metres and (N,) float64 yaws in [-pi, pi)."""
@@ -97,9 +91,8 @@ class EpisodeSpace:
         return position.copy(), yaw.copy()
 
     def pose_arrays(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Return the poses as `poses` does, as read-only arrays shared with this object."""
-        if not self._fresh:
-            self.refresh()
+        """Return the poses as `poses` does, as read-only arrays of a fresh read."""
+        self._records.read()
         return self._records.position_m[0], self._records.yaw_rad[0]
 
     def robot_poses(self) -> RobotPoses:
@@ -133,11 +126,6 @@ class EpisodeSpace:
             angular_rad_s: (N,) float64 angular velocities of the control bodies, rad/s.
         """
         self._records.drive(linear_m_s[None], angular_rad_s[None], self.substeps)
-        self._fresh = True
-
-    def moved(self) -> None:
-        """Mark the bodies as moved by someone else (a `SpaceBatch`): read them again first."""
-        self._fresh = False
 
 
 class BodyRecords:
