@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 import pytest
 
-from maple_controller.modules.catalogue import Behaviour, BEHAVIOUR_SPECS, CONDITION_SPECS
+from maple_controller.modules.catalogue import Behaviour, BEHAVIOUR_ENTRIES, CONDITION_ENTRIES
 from maple_controller.software.automode_string import parse_behaviour_tree
 from maple_controller.software.behaviour_tree import (
     ActionNode,
@@ -67,7 +67,7 @@ def test_the_model_declares_all_twelve_modules_with_their_ports():
     assert declared[('Action', 'Attraction')] == [('att', 'double'),
                                                   ('success_probability', 'double')]
     assert declared[('Condition', 'InvertedNeighbourCount')] == [('p', 'int'), ('w', 'double')]
-    assert {module_id(s.module) for s in (*BEHAVIOUR_SPECS, *CONDITION_SPECS)} == {
+    assert {module_id(s.module) for s in (*BEHAVIOUR_ENTRIES, *CONDITION_ENTRIES)} == {
         e.get('ID') for e in model}
 
 

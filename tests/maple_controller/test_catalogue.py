@@ -6,10 +6,10 @@ from maple_controller.modules.catalogue import (
     AUTOMODE,
     AUTOMODE_BT_2018,
     Behaviour,
-    BEHAVIOUR_SPECS,
+    BEHAVIOUR_ENTRIES,
     CatalogueError,
     Condition,
-    CONDITION_SPECS,
+    CONDITION_ENTRIES,
     DEFAULT_PROFILE_NAME,
     module_spec,
     Parameter,
@@ -34,8 +34,8 @@ def test_every_module_has_exactly_one_spec_under_its_code(module):
 
 
 def test_registry_is_complete_and_in_code_order():
-    assert tuple(spec.module for spec in BEHAVIOUR_SPECS) == tuple(Behaviour)
-    assert tuple(spec.module for spec in CONDITION_SPECS) == tuple(Condition)
+    assert tuple(spec.module for spec in BEHAVIOUR_ENTRIES) == tuple(Behaviour)
+    assert tuple(spec.module for spec in CONDITION_ENTRIES) == tuple(Condition)
 
 
 # (module, [(AutoMoDe name, type, low, high, truncated)]), SPEC section 3 and facts a.1 / b.

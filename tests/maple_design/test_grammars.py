@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from maple_controller.modules.catalogue import BEHAVIOUR_SPECS, CONDITION_SPECS, ParameterType
+from maple_controller.modules.catalogue import BEHAVIOUR_ENTRIES, CONDITION_ENTRIES, ParameterType
 from maple_design.methods.grammars import (
     GRAMMAR_NAMES,
     grammar_space,
@@ -62,7 +62,7 @@ def test_the_number_of_parameters_and_d_match_the_hand_counts(name):
 @pytest.mark.parametrize('name', GRAMMAR_NAMES)
 def test_every_switch_ends_with_a_space_and_every_domain_is_the_catalogues(name):
     domains = {(p.name, p.low, p.high, p.kind is ParameterType.INTEGER)
-               for spec in (*BEHAVIOUR_SPECS, *CONDITION_SPECS) for p in spec.parameters}
+               for spec in (*BEHAVIOUR_ENTRIES, *CONDITION_ENTRIES) for p in spec.parameters}
     domains.add(('p', 0.0, 1.0, False))  # variant SP's rho
     for parameter in grammar_space(name).parameters:
         assert parameter.switch.endswith(' ') and ' ' not in parameter.switch.strip()

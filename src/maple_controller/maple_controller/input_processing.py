@@ -34,7 +34,7 @@ GROUND_MAJORITY_ABOVE = 10
 FLOOR_BLACK = 0.0
 FLOOR_GRAY = 0.5
 FLOOR_WHITE = 1.0
-"""The floor value g of facts b is one of these three."""
+"""The floor value g is one of these three."""
 
 _LABEL_UNITS = unit_vectors(LABEL_ANGLES_RAD)  # the directions of the proximity and light sums
 
@@ -61,8 +61,8 @@ class ModuleInputs:
         proximity_angle_rad: (...) float64 in [-pi, pi], angle of that sum (0 if it is zero).
         light_value: (...) float64, 1 if any light reading > 0.2, else 0.
         light_angle_rad: (...) float64, angle of the light sum when light_value is 1, else 0.
-        floor: (...) float64 floor value g in {0, 0.5, 1} (black, gray, white; facts b).
-        neighbour_count: (...) int64, distinct senders accepted this step (facts a.0).
+        floor: (...) float64 floor value g in {0, 0.5, 1} (black, gray, white).
+        neighbour_count: (...) int64, distinct senders accepted this step.
         attraction_x: (...) float64, forward component of the attraction vector for alpha = 1
             (sum over the buffered messages of 1 / (1 + range_cm) towards their bearing).
         attraction_y: (...) float64, its leftward component.
@@ -100,7 +100,7 @@ class InputState:
     Attributes:
         ground_counts: (5, 2, B, N) float64, per buffered step (oldest first) how many of
             that step's 3 ground readings are black (< 0.03) and how many white (> 0.85):
-            what the 15-sample majority of facts b counts. Slots not yet filled hold 0 (an
+            what the 15-sample majority counts. Slots not yet filled hold 0 (an
             empty sample counts as neither).
         rab_history: (11, 2, B, N) float64, per buffered step (oldest first) the forward
             and leftward components of that step's messages' attraction for alpha = 1
@@ -137,7 +137,7 @@ def _count(flags: BoolArray) -> FloatArray:
 
 
 def proximity_input(proximity: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Return RM1.2's proximity input: min(|vector sum|, 1) and the sum's angle (facts a.0).
+    """Return RM1.2's proximity input: min(|vector sum|, 1) and the sum's angle.
 
     Args:
         proximity: (..., 8) float64 raw readings in [0, 1] at `LABEL_ANGLES_RAD`.
@@ -150,7 +150,7 @@ def proximity_input(proximity: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 
 def light_input(light: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Return RM1.2's binary light input and its angle (facts a.0).
+    """Return RM1.2's binary light input and its angle.
 
     Args:
         light: (..., 8) float64 raw readings in [0, 1] at `LABEL_ANGLES_RAD`.
@@ -194,7 +194,7 @@ def push_ground(counts_history: FloatArray, ground: FloatArray) -> FloatArray:
 
 
 def floor_from_counts(counts: FloatArray) -> FloatArray:
-    """Return the floor value g by the 15-sample majority of facts b, from `ground_counts`.
+    """Return the floor value g by the 15-sample majority, from `ground_counts`.
 
     More than 10 samples below 0.03 give black (0); otherwise more than 10 above 0.85 give
     white (1); otherwise gray (0.5). Both bounds are strict.
@@ -210,7 +210,7 @@ def floor_from_counts(counts: FloatArray) -> FloatArray:
 
 
 def step_messages(readings: SensorReadings, robot_ids: IntArray) -> tuple[IntArray, FloatArray]:
-    """Return this step's neighbour count and its messages' attraction for alpha = 1 (facts a.0).
+    """Return this step's neighbour count and its messages' attraction for alpha = 1.
 
     RM1.2 keeps a received message unless it carries the robot's own id, or it is the first
     (here the only) message of its sender this step and its bearing is exactly 0: the

@@ -1,9 +1,9 @@
 """Keyed randomness: every random number is a pure function of (seed, stream, robot, step, draw).
 
-DESIGN.md, "Two ways to run an episode": a counter-based hash instead of a shared stateful
-generator, so a draw does not depend on how many other draws were made before it, on the
-batch it is computed in, or on the process it runs in. The batch path and a single
-controller node therefore draw the same numbers for the same robot and step.
+An episode runs in a batch or as a graph of nodes (docs/architecture.md): a counter-based hash
+instead of a shared stateful generator, so a draw does not depend on how many other draws were
+made before it, on the batch it is computed in, or on the process it runs in. The batch path
+and a single controller node therefore draw the same numbers for the same robot and step.
 """
 
 from __future__ import annotations

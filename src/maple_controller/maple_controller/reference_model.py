@@ -1,7 +1,7 @@
 """The RM1.1 reference model of the e-puck as data: what a robot senses and how it acts.
 
-SPEC.md section 1 and the paper's Table 1. Readings are raw RM1.1 values, batched over
-(episodes, robots); turning them into module inputs (vector sums, binary light, ground
+docs/reference-model.md, "RM1.1", and the paper's Table 1. Readings are raw RM1.1 values,
+batched over (episodes, robots); turning them into module inputs (vector sums, binary light, ground
 majority) is the controller's job, not this module's.
 """
 

@@ -1,6 +1,8 @@
-"""Initial poses of the swarm: uniform in the mission's placement disc, no overlap (facts f).
+"""Initial poses of the swarm: uniform in the mission's placement disc, no overlap.
 
-The rejection scheme, a pure function of the episode seed (STYLE.md rule 7):
+The scheme is the reference's (docs/reference-model.md, "Missions").
+
+The rejection scheme, a pure function of the episode seed:
 
 - Robots are placed one after another, robot 0 first.
 - Attempt a (a = 0, 1, 2, ...) for robot k takes u = uniform(seed, PLACEMENT_POSITION,

@@ -1,6 +1,6 @@
-"""Robot models: the constants of the simulated e-puck a mission file may swap (SPEC section 6).
+"""Robot models: the constants of the simulated e-puck a mission file may swap.
 
-RM1.1 (SPEC section 1) is the model every design is made with. A mission may name another
+RM1.1 (docs/reference-model.md) is the model every design is made with. A mission may name another
 model with a top-level `robot_model:` entry, a shipped model name (`rm1.1`,
 `pseudo-reality`, files in `maple_sim/robot_models/`) or the path of a robot-model file, so
 that assessing control software on a different robot needs no code. A model changes the

@@ -1,4 +1,4 @@
-"""The topic contract (DESIGN.md, RM1.1): names, types, QoS, frames, payloads and schemas, pure.
+"""The topic contract (RM1.1): names, types, QoS, frames, payloads and schemas, pure.
 
 One place for everything two ends of a topic must agree on, with no rclpy: the nodes bind it
 to rclpy in `<pkg>/ros/`, and the MCAP recorder and replay encode the same payloads to CDR

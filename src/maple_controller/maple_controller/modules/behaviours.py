@@ -1,6 +1,6 @@
 """The six low-level behaviours, batched: module inputs and parameters to wheel speeds.
 
-Facts a.0-a.2 and SPEC section 3. Every behaviour has the signature of `BehaviourFunction`
+docs/reference-model.md, "Behaviours". Every behaviour has the signature of `BehaviourFunction`
 and works on robots of any leading shape (a batch (B, N), or a gathered subset (K,)), so one
 robot's result never depends on the batch. Only exploration has state (its turn); the
 others return the state they were given.
@@ -74,7 +74,7 @@ class BehaviourOutput:
 
 
 def initial_behaviour_state(shape: tuple[int, ...]) -> BehaviourState:
-    """Return the state after `Init()`/`Reset()`: RANDOM_WALK with no turn (facts a.2).
+    """Return the state after `Init()`/`Reset()`: RANDOM_WALK with no turn.
 
     Args:
         shape: the robots' leading shape, e.g. (B, N).
@@ -88,7 +88,7 @@ def initial_behaviour_state(shape: tuple[int, ...]) -> BehaviourState:
 def reset_behaviour_state(state: BehaviourState, reset: BoolArray) -> BehaviourState:
     """Return the state with the robots selected by `reset` put back in RANDOM_WALK.
 
-    Used by the FSM executor when a robot enters a state (facts a.3); trees never reset.
+    Used by the FSM executor when a robot enters a state; trees never reset.
 
     Args:
         state: the current state, shape (...).
@@ -102,7 +102,7 @@ def reset_behaviour_state(state: BehaviourState, reset: BoolArray) -> BehaviourS
 
 
 def obstacle_in_front(inputs: ModuleInputs, profile: ModuleProfile) -> BoolArray:
-    """Return where the proximity input shows an obstacle in front (facts a.2).
+    """Return where the proximity input shows an obstacle in front.
 
     Args:
         inputs: module inputs, shape (...).
@@ -183,7 +183,7 @@ def _light_vector(inputs: ModuleInputs) -> tuple[FloatArray, FloatArray]:
 def attraction_vector(
     inputs: ModuleInputs, parameter: FloatArray,
 ) -> tuple[FloatArray, FloatArray]:
-    """Return R, the attraction vector to the buffered neighbours for alpha (facts a.0).
+    """Return R, the attraction vector to the buffered neighbours for alpha.
 
     The reference stores alpha as an unsigned integer, so it acts truncated (3.25 acts as 3).
 

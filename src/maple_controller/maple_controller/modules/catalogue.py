@@ -1,7 +1,7 @@
 """The single source of truth for the twelve modules, their parameters and the module profiles.
 
-Module codes and parameter names are AutoMoDe's (facts a.1 and b); domains are SPEC section 3.
-Executors, formats and the design's parameter spaces all read them from here.
+Module codes and parameter names are AutoMoDe's (docs/reference-model.md, "Behaviours",
+"Conditions"). Executors, formats and the design's parameter spaces all read them from here.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ class CatalogueError(ValueError):
 
 @enum.unique
 class Behaviour(enum.IntEnum):
-    """The six low-level behaviours, valued by their AutoMoDe code (facts a.1)."""
+    """The six low-level behaviours, valued by their AutoMoDe code."""
 
     EXPLORATION = 0
     STOP = 1
@@ -29,7 +29,7 @@ class Behaviour(enum.IntEnum):
 
 @enum.unique
 class Condition(enum.IntEnum):
-    """The six conditions, valued by their AutoMoDe code (facts b)."""
+    """The six conditions, valued by their AutoMoDe code."""
 
     BLACK_FLOOR = 0
     GRAY_FLOOR = 1
@@ -58,7 +58,7 @@ class Parameter:
         low: smallest allowed value (included).
         high: largest allowed value (included).
         truncated_to_integer: the reference stores the value as an unsigned integer, so a
-            real value acts truncated toward zero (facts a.1: att 3.25 acts as 3).
+            real value acts truncated toward zero (att 3.25 acts as 3).
 
     Raises:
         CatalogueError: if low > high, or an integer parameter has non-integral bounds.
@@ -125,12 +125,12 @@ def _probability(name: str = 'p') -> Parameter:
     return Parameter(name, 'beta', ParameterType.REAL, 0.0, 1.0)
 
 
-# SPEC section 3 widens xi to {0..10}; the reference's irace spaces use 1..10.
+# The paper lets xi be 0; the reference's irace spaces use 1..10.
 _XI = Parameter('p', 'xi', ParameterType.INTEGER, 0.0, 10.0, truncated_to_integer=True)
 _ETA = Parameter('w', 'eta', ParameterType.REAL, 0.0, 20.0)
 _ALPHA_LOW, _ALPHA_HIGH = 1.0, 5.0
 
-BEHAVIOUR_SPECS: tuple[ModuleSpec, ...] = (
+BEHAVIOUR_ENTRIES: tuple[ModuleSpec, ...] = (
     ModuleSpec(Behaviour.EXPLORATION,
                (Parameter('rwm', 'tau', ParameterType.INTEGER, 1.0, 100.0),)),
     ModuleSpec(Behaviour.STOP, ()),
@@ -143,7 +143,7 @@ BEHAVIOUR_SPECS: tuple[ModuleSpec, ...] = (
 )
 """One entry per `Behaviour`, in code order."""
 
-CONDITION_SPECS: tuple[ModuleSpec, ...] = (
+CONDITION_ENTRIES: tuple[ModuleSpec, ...] = (
     ModuleSpec(Condition.BLACK_FLOOR, (_probability(),)),
     ModuleSpec(Condition.GRAY_FLOOR, (_probability(),)),
     ModuleSpec(Condition.WHITE_FLOOR, (_probability(),)),
@@ -156,13 +156,15 @@ CONDITION_SPECS: tuple[ModuleSpec, ...] = (
 
 def module_spec(module: Behaviour | Condition) -> ModuleSpec:
     """Return the specification of a behaviour or condition."""
-    specs = BEHAVIOUR_SPECS if isinstance(module, Behaviour) else CONDITION_SPECS
+    specs = BEHAVIOUR_ENTRIES if isinstance(module, Behaviour) else CONDITION_ENTRIES
     return specs[int(module)]
 
 
 @dataclass(frozen=True)
 class ModuleProfile:
-    """The module details in which the reference's two branches differ (SPEC section 3).
+    """The module details in which the reference's two branches differ.
+
+    The table is in docs/reference-model.md, "Module profiles".
 
     Attributes:
         name: the profile's name, as chosen per run.
@@ -170,7 +172,7 @@ class ModuleProfile:
         cos_floor: lower bound of cos(theta) in the vector-to-wheels rule, or None.
         repulsion_scales_with_alpha: repulsion is -alpha * R - 5 P (True) or -R - 5 P (False).
         unsigned_neighbour_arithmetic: the neighbour-count conditions compute xi - n in
-            unsigned 32-bit arithmetic, which wraps when n > xi (facts b, the 2018 bug).
+            unsigned 32-bit arithmetic, which wraps when n > xi (the 2018 bug).
         black_floor_threshold: black floor fires when the floor value is at most this (both
             values mean floor value 0, since it is one of 0, 0.5 and 1).
     """

@@ -1,7 +1,7 @@
 """The six conditions, batched: module inputs and parameters to a Bernoulli outcome per robot.
 
-Facts b and SPEC section 3. Each condition is a probability (a pure function of the inputs
-and parameters) and one Bernoulli draw on `Stream.CONDITION_PROBABILITY`.
+docs/reference-model.md, "Conditions". Each condition is a probability (a pure function of
+the inputs and parameters) and one Bernoulli draw on `Stream.CONDITION_PROBABILITY`.
 
 Independence of draws: a draw is keyed by (seed, robot, step, draw). The executor gives
 every place where a condition can be evaluated in a control software its own `draw` index
@@ -38,7 +38,7 @@ NO_FLOOR_CONDITION = len(Condition)
 def neighbour_count_probability(
     inputs: ModuleInputs, p: FloatArray, w: FloatArray, profile: ModuleProfile,
 ) -> FloatArray:
-    """Return z(n) = 1 / (1 + exp(eta (xi - n))), n the neighbour count this step (facts b).
+    """Return z(n) = 1 / (1 + exp(eta (xi - n))), n the neighbour count this step.
 
     xi is stored as an unsigned integer (truncated). With `unsigned_neighbour_arithmetic`
     (`automode-bt-2018`), xi - n wraps to xi - n + 2**32 when n > xi, which makes z = 0

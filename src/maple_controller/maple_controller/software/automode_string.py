@@ -1,17 +1,20 @@
-"""Parse and print the AutoMoDe command-line strings of control software (facts c).
+"""Parse and print the AutoMoDe command-line strings of control software.
 
-- Chocolate: `[--fsm-config] --nstates N --s0 B [--rwm0 R] --n0 M --n0x0 K --c0x0 C ...`
-  (facts c.1). A transition target K indexes the states other than the source, so it must
-  be at most N - 2, as the reference requires.
-- Maple and general trees: `[--bt-config] --nroot T --nchildroot K --n0 T ...` (facts c.2), in
+The formats are in docs/reference-model.md, "Strings".
+
+
+- Chocolate: `[--fsm-config] --nstates N --s0 B [--rwm0 R] --n0 M --n0x0 K --c0x0 C ...`.
+  A transition target K indexes the states other than the source, so it must be at most
+  N - 2, as the reference requires.
+- Maple and general trees: `[--bt-config] --nroot T --nchildroot K --n0 T ...`, in
   pre-order; a negation decorator is written like a control-flow node with one child
   (`--n{id} 4 --nchild{id} 1`). The 2018 form `--rootnode 0 --nchildsroot K --n{i} 0
-  --nc{i} k --c{i}x{j} C ... --a{i} B ...` is read and converted (facts c.3) but never printed.
+  --nc{i} k --c{i}x{j} C ... --a{i} B ...` is read and converted but never printed.
 - EvoStick (no reference string exists; defined here): `[--nn-config] --ninputs 24
   --noutputs 2 --weights w0 ... w49`, weights in `NeuralNetwork.weights` order.
 
-Tokens must come in the order printed here, which is the order of the irace grammars
-(facts d). Numbers are printed by `canonical_number`, so printing a parsed canonical string
+Tokens must come in the order printed here, which is the order of the irace grammars.
+Numbers are printed by `canonical_number`, so printing a parsed canonical string
 gives the same string. Errors name the token (0-based index and text) and what was expected.
 """
 
@@ -176,7 +179,7 @@ def parse_state_machine(text: str) -> StateMachine:
     """Parse a Chocolate string, with or without its leading `--fsm-config`.
 
     Args:
-        text: whitespace-separated tokens (facts c.1).
+        text: whitespace-separated tokens.
 
     Returns:
         The state machine.
@@ -240,7 +243,7 @@ def parse_behaviour_tree(text: str) -> BehaviourTree:
     """Parse a tree string (`--nroot` form, or the 2018 `--rootnode` form), `--bt-config` optional.
 
     Args:
-        text: whitespace-separated tokens (facts c.2, c.3).
+        text: whitespace-separated tokens.
 
     Returns:
         The well-formed tree; check its architecture with `behaviour_tree.validate`.

@@ -1,6 +1,7 @@
 """Behaviour trees as values: general nodes, Maple's restricted structure and its variants.
 
-Node semantics follow the reference (facts a.3) and the paper's definitions:
+Node semantics follow the reference (docs/reference-model.md, "Architectures") and the
+paper's definitions:
 
 - `Selector` (?) has no memory: it ticks its children from the left and returns the first
   SUCCESS or RUNNING; if every child fails it fails.
@@ -56,7 +57,7 @@ class NodeStatus(enum.IntEnum):
 
 @enum.unique
 class NodeType(enum.IntEnum):
-    """Node kinds, valued by their code in the `--bt-config` string (facts c.2)."""
+    """Node kinds, valued by their code in the `--bt-config` string."""
 
     SELECTOR = 0
     SELECTOR_STAR = 1

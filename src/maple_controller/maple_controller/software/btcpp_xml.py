@@ -24,9 +24,9 @@ import xml.etree.ElementTree as ElementTree
 
 from maple_controller.modules.catalogue import (
     Behaviour,
-    BEHAVIOUR_SPECS,
+    BEHAVIOUR_ENTRIES,
     Condition,
-    CONDITION_SPECS,
+    CONDITION_ENTRIES,
     module_spec,
     ModuleSpec,
     ParameterType,
@@ -73,7 +73,7 @@ def module_id(module: Behaviour | Condition) -> str:
 
 
 _MODULES = MappingProxyType({module_id(spec.module): spec
-                             for spec in (*BEHAVIOUR_SPECS, *CONDITION_SPECS)})
+                             for spec in (*BEHAVIOUR_ENTRIES, *CONDITION_ENTRIES)})
 
 
 # Writing ------------------------------------------------------------------------------------
@@ -116,13 +116,13 @@ def _ports(values: tuple[tuple[str, float], ...]) -> dict[str, str]:
 def tree_nodes_model() -> ElementTree.Element:
     """Return the `TreeNodesModel` declaring the twelve modules and their ports for Groot2."""
     model = ElementTree.Element('TreeNodesModel')
-    for spec in BEHAVIOUR_SPECS:
+    for spec in BEHAVIOUR_ENTRIES:
         action = ElementTree.SubElement(model, 'Action', {'ID': module_id(spec.module)})
         _declare_ports(action, spec)
         port = ElementTree.SubElement(action, 'input_port', {
             'name': SUCCESS_PROBABILITY_PORT, 'type': 'double', 'default': '0'})
         port.text = 'rho, probability of returning SUCCESS at a tick, a real in [0, 1]'
-    for spec in CONDITION_SPECS:
+    for spec in CONDITION_ENTRIES:
         _declare_ports(ElementTree.SubElement(model, 'Condition', {'ID': module_id(spec.module)}),
                        spec)
     return model

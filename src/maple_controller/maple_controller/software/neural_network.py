@@ -1,4 +1,4 @@
-"""EvoStick's single-layer network as a value: 24 inputs, 2 outputs, 50 weights (SPEC section 4).
+"""EvoStick's single-layer network as a value: 24 inputs, 2 outputs, 50 weights.
 
 The output k (0 left wheel, 1 right wheel) is sigmoid(sum_i w[k, i] * x_i + b_k), mapped
 linearly to [-0.12, 0.12] m/s. `weights` holds the 48 input weights row by row (output 0's

@@ -1,9 +1,9 @@
-"""Chocolate's probabilistic finite-state machines as values, with validation (SPEC section 4).
+"""Chocolate's probabilistic finite-state machines as values, with validation.
 
-Execution (facts a.3): the machine starts in state 0. On the step a state is entered its
-behaviour runs and no transition is tested; on later steps the behaviour runs, then the
-state's transitions are tested in a random order and the first that fires moves the machine
-to its target, whose behaviour starts on the next step.
+Execution (docs/reference-model.md, "Architectures"): the machine starts in state 0. On the
+step a state is entered its behaviour runs and no transition is tested; on later steps the
+behaviour runs, then the state's transitions are tested in a random order and the first that
+fires moves the machine to its target, whose behaviour starts on the next step.
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ class State:
 class StateMachine:
     """A Chocolate PFSM: 1-4 states, state 0 initial.
 
-    With one state there are no transitions (the grammar has none, facts d.1); with more,
+    With one state there are no transitions (the grammar has none); with more,
     each state has at most 4 transitions, each to another state. Chocolate's grammar gives
     every state 1-4, but the reference builder also reads a state without `--n{i}` as one
     with no transitions, which the machine never leaves (the paper's aggregation dummy).
@@ -134,7 +134,7 @@ def _check_transition(transition: Transition, path: str, source: int, num_states
 def target_code(source: int, target: int) -> int:
     """Return the AutoMoDe code of a transition target: its index among the other states.
 
-    The reference counts the states excluding the source, in increasing order (facts c.1).
+    The reference counts the states excluding the source, in increasing order.
     """
     return target if target < source else target - 1
 

@@ -29,9 +29,9 @@ from types import MappingProxyType
 
 from maple_controller.modules.catalogue import (
     Behaviour,
-    BEHAVIOUR_SPECS,
+    BEHAVIOUR_ENTRIES,
     Condition,
-    CONDITION_SPECS,
+    CONDITION_ENTRIES,
     module_spec,
     ParameterType,
 )
@@ -181,7 +181,7 @@ def _list(data: object, path: str) -> list[object]:
 
 def _module(name: object, path: str, modules: type[Behaviour] | type[Condition]
             ) -> Behaviour | Condition:
-    specs = BEHAVIOUR_SPECS if modules is Behaviour else CONDITION_SPECS
+    specs = BEHAVIOUR_ENTRIES if modules is Behaviour else CONDITION_ENTRIES
     for spec in specs:
         if spec.name == name:
             return spec.module

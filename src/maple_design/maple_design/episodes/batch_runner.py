@@ -1,4 +1,4 @@
-"""The fast path: B episodes of N robots stepped together, in one process (DESIGN.md).
+"""The fast path: B episodes of N robots stepped together, in one process.
 
 Simulation and scoring work on (B, N) arrays; the control software runs in compiled kernels
 (`execution.controller.make_design_controller`, equal bit for bit to the robot's numpy

@@ -1,4 +1,4 @@
-"""EvoStick's evolutionary algorithm (SPEC section 4; Francesca et al. 2014), pure given evaluate.
+"""EvoStick's evolutionary algorithm (Francesca et al. 2014), pure given evaluate.
 
 Generation g: every individual of the population (100) runs on the same `evaluations` (10)
 tasks, drawn fresh for the generation (common random numbers: differences between individuals
@@ -57,7 +57,7 @@ class EvolutionError(ValueError):
 
 @dataclass(frozen=True)
 class EvolutionSettings:
-    """EvoStick's algorithm settings (SPEC section 4 defaults).
+    """EvoStick's algorithm settings (defaults: docs/reference-model.md, "Architectures").
 
     Attributes:
         population: individuals per generation.
@@ -260,7 +260,7 @@ def evolve(budget: int, evaluate: Evaluate, seed: int, num_instances: int,
         evaluate: runs networks on tasks; returns (networks, tasks) costs, -score.
         seed: the run seed, an integer in [0, 2**64 - 1].
         num_instances: size of the training set of initial placements.
-        settings: the algorithm's settings (default: SPEC section 4's).
+        settings: the algorithm's settings (default: the reference's).
         on_generation: called with each generation's record (a progress display).
 
     Returns:

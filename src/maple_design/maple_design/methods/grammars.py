@@ -1,16 +1,16 @@
-"""Write each design method's irace parameter file, generated from the module catalogue (facts d).
+"""Write each design method's irace parameter file, generated from the module catalogue.
 
 Every module code and every parameter domain comes from `maple_controller.modules.catalogue`;
 the structure limits from the software values (`MAX_STATES`, `MAX_TRANSITIONS`,
-`MAX_BRANCHES`); node-type codes from `NodeType`. Switches are AutoMoDe's (facts c) and end
+`MAX_BRANCHES`); node-type codes from `NodeType`. Switches are AutoMoDe's and end
 with a space, so irace's command line (switch + value of every active parameter, in file
 order) is exactly the token string `automode_string.parse_software` reads.
 
-- `chocolate`: facts d.1 (grammar_generator.sh 4 4): `NumStates`, then per state i `S{i}`,
+- `chocolate`: the reference's 4-state, 4-transition grammar: `NumStates`, then per state i `S{i}`,
   its behaviour parameters, `NumConnections{i}`, and per transition j the target `N{i}x{j}`
   in 0..NumStates-2 (a dependent domain), the condition `C{i}x{j}` and its parameters.
-- `maple`: facts d.2 in the final `--nroot` format: root Sequence* (3), 1-4 Selector (0)
-  branches of two children, condition (6) then action (5), action success probability
+- `maple`: the reference's grammar in the final `--nroot` format: root Sequence* (3), 1-4
+  Selector (0) branches of two children, condition (6) then action (5), action success probability
   fixed to 0.
 - The Study-3 variants (paper, Study 3; `TreeArchitecture`): `maple-icfn` (root Selector* (1),
   branches Sequence (2)); `maple-nd` (the left leaf is a condition (6) or a negation (4) whose
@@ -28,8 +28,8 @@ domain share one irace parameter, named as in the reference (`P` for the floor a
 fixed-probability beta, `B`/`W` for neighbour count xi/eta, `BI`/`WI` for the inverted one).
 The action success probability is `Rho{id}`.
 
-Domains are the catalogue's, so xi is 0..10 (SPEC section 3) where the reference's files
-write 1..10; everything else is identical to facts d.
+Domains are the catalogue's, so xi is 0..10 where the reference's files write 1..10;
+everything else is identical to them (docs/reference-model.md, "Search spaces").
 """
 
 from __future__ import annotations
@@ -40,9 +40,9 @@ from types import MappingProxyType
 
 from maple_controller.modules.catalogue import (
     Behaviour,
-    BEHAVIOUR_SPECS,
+    BEHAVIOUR_ENTRIES,
     Condition,
-    CONDITION_SPECS,
+    CONDITION_ENTRIES,
     module_spec,
     ModuleSpec,
     ParameterType,
@@ -102,11 +102,11 @@ def _groups(specs: Sequence[ModuleSpec],
 
 
 def _behaviour_groups() -> tuple[_Group, ...]:
-    return _groups(BEHAVIOUR_SPECS, lambda spec: tuple(p.name.upper() for p in spec.parameters))
+    return _groups(BEHAVIOUR_ENTRIES, lambda spec: tuple(p.name.upper() for p in spec.parameters))
 
 
 def _condition_groups() -> tuple[_Group, ...]:
-    return _groups(CONDITION_SPECS, lambda spec: _CONDITION_NAMES[spec.module])
+    return _groups(CONDITION_ENTRIES, lambda spec: _CONDITION_NAMES[spec.module])
 
 
 def _when(condition: str | None) -> Expression | None:
@@ -149,7 +149,7 @@ def _module_parameters(groups: Sequence[_Group], chooser: str, suffix: str,
 # Chocolate ----------------------------------------------------------------------------------
 
 def chocolate_parameters() -> tuple[Parameter, ...]:
-    """The Chocolate PFSM space of facts d.1 (1-4 states, 1-4 transitions each), 133 lines."""
+    """The Chocolate PFSM space (1-4 states, 1-4 transitions each), 133 lines."""
     parameters: list[Parameter] = [Integer('NumStates', '--nstates ', 1, MAX_STATES)]
     for state in range(MAX_STATES):
         parameters += _state_parameters(state)
@@ -166,7 +166,7 @@ def _state_parameters(state: int) -> list[Parameter]:
                               condition=_when(f'NumStates > {max(state, 1)}')))
     for number in range(MAX_TRANSITIONS):
         suffix, active = f'{state}x{number}', f'{connections} > {number}'
-        # A target is an index among the other states, so at most NumStates - 2 (facts c.1).
+        # A target is an index among the other states, so at most NumStates - 2.
         parameters.append(Integer(f'N{suffix}', f'--n{suffix} ', 0,
                                   Expression.parse('NumStates-2'), condition=_when(active)))
         parameters.append(_choice(f'C{suffix}', f'--c{suffix}', tuple(Condition), active))
@@ -304,8 +304,9 @@ def _tree(architecture: TreeArchitecture) -> Callable[[], tuple[Parameter, ...]]
 
 
 _GRAMMARS: MappingProxyType[str, _Grammar] = MappingProxyType({
-    'chocolate': _Grammar('Chocolate PFSM, facts d.1', chocolate_parameters),
-    'maple': _Grammar('Maple behaviour tree, facts d.2', _tree(TreeArchitecture.MAPLE)),
+    'chocolate': _Grammar('Chocolate PFSM, the reference grammar', chocolate_parameters),
+    'maple': _Grammar('Maple behaviour tree, the reference grammar',
+                      _tree(TreeArchitecture.MAPLE)),
     'maple-icfn': _Grammar('Maple variant ICFN, inverted control-flow nodes',
                            _tree(TreeArchitecture.ICFN)),
     'maple-nd': _Grammar('Maple variant ND, optional negation above the condition',
@@ -325,7 +326,7 @@ GRAMMAR_NAMES: tuple[str, ...] = tuple(_GRAMMARS)
 
 
 def grammar_space(name: str) -> ParameterSpace:
-    """Return the search space of grammar `name` (2 decimal digits, SPEC section 5).
+    """Return the search space of grammar `name` (2 decimal digits, as AutoMoDe).
 
     Raises:
         GrammarError: naming the unknown grammar and the known ones.

@@ -1,15 +1,15 @@
 """The registry of design methods and the map from a configuration to control software.
 
-A configuration becomes software the way irace and AutoMoDe do it (facts c, d): the command
+A configuration becomes software the way irace and AutoMoDe do it: the command
 line is the switch and value of every active parameter, in grammar order, and that string is
 parsed by `automode_string.parse_software`; a tree is then checked against its architecture
 (`behaviour_tree.validate`). This is the in-process target runner's first half: no process, no
 stdout parsing.
 
-Methods (SPEC section 4, paper): `maple` and its Study-3 variants `maple-icfn`, `maple-nd`,
-`maple-fl`, `maple-cacc`, `maple-sp`; `chocolate`; `dummy`, which depends on the mission
-(`for_objective('foraging')` gives `dummy-foraging`, `'aggregation'` gives
-`dummy-aggregation`); `evostick`, designed by `evostick.evolve` rather than by a grammar.
+Methods (docs/reference-model.md, "Architectures"): `maple` and its Study-3 variants
+`maple-icfn`, `maple-nd`, `maple-fl`, `maple-cacc`, `maple-sp`; `chocolate`; `dummy`, which
+depends on the mission (`for_objective('foraging')` gives `dummy-foraging`, `'aggregation'`
+gives `dummy-aggregation`); `evostick`, designed by `evostick.evolve` rather than by a grammar.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ class MethodError(ValueError):
 
 @enum.unique
 class SoftwareKind(enum.Enum):
-    """The control architecture a method designs (SPEC section 4)."""
+    """The control architecture a method designs."""
 
     BEHAVIOUR_TREE = BehaviourTree
     STATE_MACHINE = StateMachine
@@ -80,7 +80,7 @@ def command_line(space: ParameterSpace, configuration: Configuration) -> str:
 def configuration_from_command_line(space: ParameterSpace, text: str) -> Configuration:
     """Return the configuration whose command line is `text` (the inverse of `command_line`).
 
-    Reads a reference controller string (facts c.3) as a point of a grammar whose switches are
+    Reads a reference controller string as a point of a grammar whose switches are
     one token ending with a space and whose parents come before their children.
 
     Args:
@@ -220,13 +220,13 @@ def _dummy() -> DesignMethod:
 
 def _registry() -> MappingProxyType[str, DesignMethod]:
     methods = (
-        _tree_method('maple', TreeArchitecture.MAPLE, 'Maple: behaviour trees (facts d.2)'),
+        _tree_method('maple', TreeArchitecture.MAPLE, 'Maple: behaviour trees'),
         _tree_method('maple-icfn', TreeArchitecture.ICFN, 'Maple variant ICFN'),
         _tree_method('maple-nd', TreeArchitecture.ND, 'Maple variant ND'),
         _tree_method('maple-fl', TreeArchitecture.FL, 'Maple variant FL'),
         _tree_method('maple-cacc', TreeArchitecture.CA_CC, 'Maple variant CA|CC'),
         _tree_method('maple-sp', TreeArchitecture.SP, 'Maple variant SP'),
-        _state_machine_method('chocolate', 'Chocolate: probabilistic FSMs (facts d.1)'),
+        _state_machine_method('chocolate', 'Chocolate: probabilistic FSMs'),
         _dummy(),
         DesignMethod('evostick', SoftwareKind.NEURAL_NETWORK, Optimiser.EVOLUTION,
                      'EvoStick: evolved single-layer neural network'),

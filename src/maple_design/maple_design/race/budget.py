@@ -1,6 +1,6 @@
-"""The named one-line budget formulas of irace 3.5 (irace-facts section 1).
+"""The named one-line budget formulas of irace 3.5 (docs/reference-model.md, "The race").
 
-Notation as in the facts: d = number of non-fixed parameters, B = maxExperiments, j = iteration
+Notation: d = number of non-fixed parameters, B = maxExperiments, j = iteration
 (from 1), N_iter = planned iterations, N_min = minimum survivors, mu, T_each = eachTest,
 T_new = elitistNewInstances. All quantities are counts of target runs (experiments).
 """

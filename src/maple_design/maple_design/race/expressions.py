@@ -1,6 +1,6 @@
 """A small, safe expression language for irace conditions, forbidden rules and dependent bounds.
 
-irace writes these as R expressions (irace-facts section 5). We parse the subset that parameter
+irace writes these as R expressions. We parse the subset that parameter
 files use and evaluate it with R's semantics for missing values: an inactive parameter is NA
 (`None`), comparisons and arithmetic with NA give NA, and `&`/`|` are three-valued. User text is
 never passed to Python's `eval`.

@@ -1,6 +1,6 @@
 """The task list of a run: repetitions of the training set, each task with its own seed.
 
-irace-facts section 3 (irace 3.5 `generateInstances`): enough tasks for ceil(B / N_min) runs are
+As irace 3.5's `generateInstances`: enough tasks for ceil(B / N_min) runs are
 built up front; the training set is repeated, each repetition a fresh permutation when
 instances are sampled, and every task gets an independent seed in 1..2147483647.
 

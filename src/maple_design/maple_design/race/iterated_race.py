@@ -1,11 +1,12 @@
 """The outer loop of Iterated F-race (irace 3.5 `irace`): iterations, elites, model, budget.
 
-irace-facts section 1 and 2. Each iteration j: stop rules (budget left, fixed iteration count,
-N_j <= N_min, nothing new to race, first test unaffordable), B_j from what is left, N_j with the
-1024 cap, sampling (uniform first, then from the updated model, re-sampled after a soft
-restart), one elitist race, and the new elites: the best min(alive, N_min) distinct
-configurations. Past the planned N_iter the loop goes on while budget lasts (N_iter := j).
-The answer is the first elite of the last race. Deterministic for a given run seed.
+As irace 3.5 iterates (docs/reference-model.md, "The race"). Each iteration j: stop rules
+(budget left, fixed iteration count, N_j <= N_min, nothing new to race, first test
+unaffordable), B_j from what is left, N_j with the 1024 cap, sampling (uniform first, then from
+the updated model, re-sampled after a soft restart), one elitist race, and the new elites: the
+best min(alive, N_min) distinct configurations. Past the planned N_iter the loop goes on while
+budget lasts (N_iter := j). The answer is the first elite of the last race. Deterministic for a
+given run seed.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Read and write irace's parameter file format (irace-facts section 5).
+"""Read and write irace's parameter file format (docs/reference-model.md, "The race").
 
 One parameter a line: `<name> "<switch>" <type> (<domain>) [| <condition>]`, with `#` comments,
 types `c`, `o`, `i`, `r`, `i,log` and `r,log`, and numerical bounds that are numbers or (quoted)

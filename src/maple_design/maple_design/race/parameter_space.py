@@ -1,10 +1,10 @@
 """Typed irace parameters, their activation conditions and dependent domains, and the space.
 
-irace-facts section 5 and SPEC section 5: categorical, ordinal, integer and real parameters
+irace's parameter files: categorical, ordinal, integer and real parameters
 (the last two optionally on a log scale), an activation condition per parameter, bounds that may
 be expressions over other parameters (a transition target in 0..NumStates-2), and forbidden
 rules. Real values are rounded to `digits` decimal places: irace's `digits` counts decimals,
-not significant digits (facts section 2, "Round to digits decimals"); AutoMoDe uses 2.
+not significant digits; AutoMoDe uses 2.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from maple_design.race.expressions import Expression, KEYWORDS
 Value = Union[str, int, float, None]
 Bound = Union[int, float, Expression]
 DEFAULT_DIGITS = 2
-"""Decimal places of real parameters here, as AutoMoDe's scenarios (SPEC section 5)."""
+"""Decimal places of real parameters here, as AutoMoDe's scenarios."""
 IRACE_DIGITS = 4
 """irace's own default (3.5 scenario option `digits`, 4.x `[global] digits`)."""
 MAX_DIGITS = 15
@@ -213,7 +213,7 @@ class ParameterSpace:
     Attributes:
         parameters: in file order.
         forbidden: a configuration for which any of these is TRUE is never sampled.
-        digits: decimal places real values are rounded to (SPEC section 5: 2).
+        digits: decimal places real values are rounded to (AutoMoDe: 2).
         order: parameter indices, parents before children (sampling order).
 
     Raises:

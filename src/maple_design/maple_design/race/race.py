@@ -1,6 +1,6 @@
 """One elitist F-race (irace 3.5 `elitist_race`), pure given an `evaluate` callable.
 
-irace-facts section 1, "The race inside one iteration" and "Elitist racing rules": tasks are
+As irace 3.5 races (docs/reference-model.md, "The race", which sums it up): tasks are
 visited in the given order; at each task every alive candidate without a result on it is run
 (elites reuse their stored results). After task t, if t >= firstTest and t % eachTest == 0, the
 elimination test (`statistics.elimination_test`) runs on tasks 1..t and the alive candidates;

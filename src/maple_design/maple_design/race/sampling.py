@@ -1,9 +1,9 @@
 """Sample configurations uniformly or from the model, respecting conditions and forbidden rules.
 
-irace 3.5 `sampleUniform` / `sampleModel` (irace-facts section 2). Parameters are visited
-parents first; an inactive parameter is None. Reals are rounded to the space's digits; integers
-are the floor of a draw on [lower, upper + 1] (clamped); ordinals the floor of a draw on
-[0, K] in index units; `,log` parameters are drawn on the [0, 1]-normalised log scale. A
+irace 3.5 `sampleUniform` / `sampleModel` (docs/reference-model.md, "The race"). Parameters are
+visited parents first; an inactive parameter is None. Reals are rounded to the space's digits;
+integers are the floor of a draw on [lower, upper + 1] (clamped); ordinals the floor of a draw
+on [0, K] in index units; `,log` parameters are drawn on the [0, 1]-normalised log scale. A
 configuration that is forbidden (or equals an excluded one) is drawn again, up to 100 times.
 
 The truncated normal is drawn by inversion of its CDF (one uniform per draw) rather than by

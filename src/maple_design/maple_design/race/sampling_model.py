@@ -1,6 +1,6 @@
 """The per-elite sampling model of irace 3.5: initialise, update, soft restart (R/model.R).
 
-irace-facts section 2, "The model": one entry per elite and parameter. Numerical and ordinal
+irace 3.5's model: one entry per elite and parameter. Numerical and ordinal
 parameters hold `(sd, last_value)`, categorical ones a probability vector. Units of `sd`:
 parameter units for plain integer/real parameters, the [0, 1]-normalised log scale for `,log`
 ones, a fraction of the current range for dependent domains, and level indices for ordinals.

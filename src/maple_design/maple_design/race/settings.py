@@ -1,4 +1,7 @@
-"""The irace 3.5 scenario options the race uses, with their defaults (irace-facts section 1)."""
+"""The irace 3.5 scenario options the race uses, with their defaults.
+
+The rules they set are in docs/reference-model.md, "The race".
+"""
 
 from __future__ import annotations
 

@@ -1,9 +1,10 @@
 """irace 3.5's elimination test on a cost matrix: Friedman plus rank-sum critical difference.
 
-irace-facts section 1, "Statistical test (F-race)": with more than two alive configurations, the
-Friedman test with tie correction and, if significant, Conover's critical difference on rank
-sums against the best; with exactly two, the paired Wilcoxon signed-rank test (exact unless
-there are zeros or ties, as R's `wilcox.test`) after a dominance shortcut. Costs are minimised.
+As irace 3.5 tests (docs/reference-model.md, "The race"): with more than two alive
+configurations, the Friedman test with tie correction and, if significant, Conover's critical
+difference on rank sums against the best; with exactly two, the paired Wilcoxon signed-rank
+test (exact unless there are zeros or ties, as R's `wilcox.test`) after a dominance shortcut.
+Costs are minimised.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Graph episodes: the deployment mirror, as real ROS 2 processes talking DDS (DESIGN.md).
+"""Graph episodes: the deployment mirror, as real ROS 2 processes talking DDS.
 
 Per episode: the tracker, the controllers (by default all robots hosted in one process), an
 optional recorder, and the simulator in lockstep, all on a ROS_DOMAIN_ID no other graph on this

@@ -2,7 +2,7 @@
 
 The ground sensor and every objective ask `floor_colour_at`, so what a robot senses and what
 the tracker scores can never disagree (the fix for the reference's duplicated
-`GetFloorColor` / `PostStep` geometry; STYLE.md, "One floor/geometry query").
+`GetFloorColor` / `PostStep` geometry: one floor query for everyone).
 """
 
 from __future__ import annotations
@@ -25,7 +25,9 @@ GRAYSCALE_LEVELS = 255.0
 
 @enum.unique
 class FloorColour(enum.IntEnum):
-    """The floor colours of RM1.1, valued by their 8-bit grayscale level (facts section e).
+    """The floor colours of RM1.1, valued by their 8-bit grayscale level.
+
+    See docs/reference-model.md, "RM1.1".
 
     GRAY is ARGoS's GRAY50, (127, 127, 127), so the ground sensor reads 127/255 = 0.498.
     """

@@ -2,7 +2,7 @@
 
 Everything that asks "where is this point" or "what does this ray hit" in the arena (floor,
 placement, sensors, scoring, markers) goes through this module, so the answer is the same
-everywhere (STYLE.md rule 10). Positions are metres in the arena frame (x east, y north),
+everywhere. Positions are metres in the arena frame (x east, y north),
 angles radians counter-clockwise from the x axis.
 """
 
@@ -195,7 +195,7 @@ class RegularPolygon:
     """A regular polygon centred at the origin with edge 0 facing the +x axis.
 
     Edge k has its outward normal at angle 2*pi*k/sides, so the dodecagon's first wall is
-    centred on (apothem, 0) as in the reference arena (facts section f).
+    centred on (apothem, 0) as in the reference arena.
 
     Attributes:
         sides: number of edges, >= 3.
@@ -295,7 +295,7 @@ class RegularPolygon:
 
 @dataclass(frozen=True)
 class WallBox:
-    """One wall as the box the reference arena declares (facts section f).
+    """One wall as the box the reference arena declares.
 
     Attributes:
         center_m: (x, y) of the box centre, metres.

@@ -1,4 +1,6 @@
-"""Missions as values, and their strict loading from YAML files (SPEC section 2).
+"""Missions as values, and their strict loading from YAML files.
+
+The shipped missions are described in docs/reference-model.md, "Missions".
 
 A mission file holds everything that makes one mission differ from another: the arena, the
 floor regions, the lights, the swarm and where it starts, the duration and the objective.

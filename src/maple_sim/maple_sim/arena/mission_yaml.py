@@ -2,7 +2,7 @@
 
 A user-written mission is user input, so nothing here may fail with a bare KeyError or
 TypeError: every mistake becomes a `MissionError` that says which file, which field (as a
-path such as `floor.regions[1].radius`) and what was expected (STYLE.md rule 8).
+path such as `floor.regions[1].radius`) and what was expected.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The e-puck as a rigid body: the constants of the simulated robot (facts section e)."""
+"""The e-puck as a rigid body: the constants of the simulated robot."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """One episode's rigid-body world: a pymunk Space with the arena walls and the e-puck bodies.
 
 Each e-puck is a dynamic disc towed by a kinematic control body through a pivot joint and a
-gear joint whose forces are capped (facts section e: max force 1.5, max torque 1.5), as the
+gear joint whose forces are capped (max force 1.5, max torque 1.5, the reference's), as the
 reference's dynamics2d differential steering does: the wheels set the control body's
 velocity once per control step, and collisions with walls and peers are what hold a robot
 back. A control step sets the control bodies' velocities, runs the sub-steps and reads the

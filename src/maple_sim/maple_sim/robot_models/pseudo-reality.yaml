@@ -1,4 +1,4 @@
-# PSEUDO-REALITY: the stand-in for the paper's physical e-pucks (SPEC section 6, Study 1).
+# PSEUDO-REALITY: the stand-in for the paper's physical e-pucks (Study 1, docs/studies.md).
 # It differs from RM1.1 on purpose, in the ways real robots differ from their simulated model:
 # noisier sensors and motors, weaker infrared reflections and light response, unequal wheel
 # gains (the robot drifts), and a proximity ring mounted a few degrees off.

@@ -1,5 +1,5 @@
-# RM1.1, the reference model every design is made with (SPEC section 1). Choosing it is the
-# same as giving no robot_model at all.
+# RM1.1, the reference model every design is made with (docs/reference-model.md, "RM1.1").
+# Choosing it is the same as giving no robot_model at all.
 description: The e-puck reference model RM1.1, as simulated by default.
 sensor_noise: 0.05
 wheel_noise_std_dev: 0.05

@@ -1,4 +1,4 @@
-"""The RM1.1 ground sensor: the floor's grayscale under 3 points ahead of the robot (facts e).
+"""The RM1.1 ground sensor: the floor's grayscale under 3 points ahead of the robot.
 
 The points sit at robot-frame offsets (0.03, -0.009), (0.03, 0) and (0.03, 0.009) m; each reads
 `floor_grayscale_at` there (black 0, gray 0.498, white 1), the floor query the tracker's

@@ -1,4 +1,4 @@
-"""The RM1.1 light sensor: 8 readings of every unoccluded light, weighted by angle (facts e).
+"""The RM1.1 light sensor: 8 readings of every unoccluded light, weighted by angle.
 
 For each light of intensity I, seen from a robot along a clear line of sight, d is the 3-D
 distance from the robot's sensors to the light divided by I; the light contributes
@@ -38,7 +38,7 @@ EPUCK_HEIGHT_M = 0.076
 """Height of an e-puck body, the obstacle a line of sight to a light must clear."""
 
 WALL_HEIGHT_M = 0.08
-"""Height of the arena walls (facts section f: boxes 0.01 x 0.66 x 0.08 m)."""
+"""Height of the arena walls (the reference's boxes are 0.01 x 0.66 x 0.08 m)."""
 
 LIGHT_DECAY = 2.0
 """The base reading of one light is exp(-LIGHT_DECAY * d), d = distance / intensity."""

@@ -1,10 +1,11 @@
-"""The RM1.1 proximity sensor: 8 rays from the sensor ring against walls and peers (facts e).
+"""The RM1.1 proximity sensor: 8 rays from the sensor ring against walls and peers.
 
 Ray k leaves the ring (radius 0.036 m) at 11.25 + 45 k degrees from the heading and is 0.05 m
 long. The distance d from the ring to the nearest wall face or peer body it meets gives the
 value 298.701 d^2 - 36.8961 d + 1.08212, clamped to [0, 1]; a ray that meets nothing reads 0.
 Reading k is reported at the k-th RM1.1 label angle (17, 50, 90, ... degrees), which is not
-the ray's direction: the reference simulator's mismatch, kept on purpose (SPEC section 1).
+the ray's direction: the reference simulator's mismatch, kept on purpose
+(docs/reference-model.md, "RM1.1").
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The RM1.1 range-and-bearing sensor: who hears whom, how far and in which direction (facts e).
+"""The RM1.1 range-and-bearing sensor: who hears whom, how far and in which direction.
 
 Robot i receives robot j's message of this step when their centres are less than 0.7 m apart,
 no third robot stands in the way, and the message survives the 0.85 loss. The emitters sit

@@ -1,4 +1,6 @@
-"""The whole RM1.1 sensor suite of one step: every sensor model plus its noise (SPEC section 1).
+"""The whole RM1.1 sensor suite of one step: every sensor model plus its noise.
+
+The models are described in docs/reference-model.md, "RM1.1".
 
 The one code path both users take: the batch simulation and the simulator node, so a robot
 senses the same numbers on both. `BatchSensing` holds what does not change during an

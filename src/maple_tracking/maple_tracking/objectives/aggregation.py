@@ -1,4 +1,6 @@
-"""AGGREGATION: the fraction of the swarm on the most populated black spot (SPEC section 2).
+"""AGGREGATION: the fraction of the swarm on the most populated black spot.
+
+The rules are in docs/reference-model.md, "Missions".
 
 The reference scores only at the end (`PostExperiment`): max(N_left, N_right) / N, a robot
 counting when its centre is within a spot. Each step's value is that fraction for the poses

@@ -34,7 +34,7 @@ class ObjectiveState:
 
 
 class Objective(Protocol):
-    """A mission objective (SPEC section 2)."""
+    """A mission objective (docs/reference-model.md, "Missions")."""
 
     name: str
 

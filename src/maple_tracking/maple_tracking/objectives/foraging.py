@@ -1,4 +1,4 @@
-"""FORAGING: items carried from the sources to the nest (SPEC section 2, facts f).
+"""FORAGING: items carried from the sources to the nest (docs/reference-model.md, "Missions").
 
 Every step (the reference's `PostStep`): a robot whose centre is in a source becomes loaded;
 a robot whose centre is in the nest delivers its load (0 or 1) and becomes unloaded. The score

@@ -1,7 +1,8 @@
-"""Vectorised EvoStick forward pass over (B, N) robots (SPEC section 4).
+"""Vectorised EvoStick forward pass over (B, N) robots.
 
-The 24 inputs, in `software.neural_network.INPUT_NAMES` order (facts leave the scaling open;
-this is the choice, taken from the demiurge e-puck NEAT controllers that EvoStick's
+The network is described in docs/reference-model.md, "Architectures". The 24 inputs, in
+`software.neural_network.INPUT_NAMES` order (the reference leaves the scaling open; this is
+the choice, taken from the demiurge e-puck NEAT controllers that EvoStick's
 Francesca et al. 2014 description matches):
 
 - 0-7: the 8 raw proximity readings of this step, in [0, 1], at the label angles;

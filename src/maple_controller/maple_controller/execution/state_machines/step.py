@@ -1,4 +1,6 @@
-"""Vectorised step of compiled Chocolate PFSMs over (B, N) robots (facts a.3, SPEC section 4).
+"""Vectorised step of compiled Chocolate PFSMs over (B, N) robots.
+
+The semantics are in docs/reference-model.md, "Architectures".
 
 Each step: the current state's behaviour runs (reset first on the step the state is
 entered); on a step that is not an entry step the state's transitions are tested in a

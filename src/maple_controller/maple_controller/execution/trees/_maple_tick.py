@@ -1,4 +1,4 @@
-"""Vectorised tick of trees of Maple's own structure over (B, N) robots (facts a.3).
+"""Vectorised tick of trees of Maple's own structure over (B, N) robots.
 
 Maple's trees (`TreeArchitecture.MAPLE`: a sequence* root over 1-4 selectors of (condition,
 action), actions that never succeed) allow a tick far shorter than the general one of

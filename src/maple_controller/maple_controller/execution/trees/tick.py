@@ -1,4 +1,6 @@
-"""Vectorised tick of compiled behaviour trees over (B, N) robots (facts a.3, SPEC section 4).
+"""Vectorised tick of compiled behaviour trees over (B, N) robots.
+
+The semantics are in docs/reference-model.md, "Architectures".
 
 One tick is four array passes, for any tree the values allow (Maple, its five variants, and
 general trees with memory nodes and negations):
@@ -183,7 +185,7 @@ def _leaf_status(trees: CompiledTrees, success: BoolArray) -> StatusArray:
 
 
 def resolve_tick(trees: CompiledTrees, memory: IntArray, success: BoolArray) -> TickResolution:
-    """Resolve one tick's control flow from the outcomes of the leaves (facts a.3).
+    """Resolve one tick's control flow from the outcomes of the leaves.
 
     Args:
         trees: the compiled batch.
