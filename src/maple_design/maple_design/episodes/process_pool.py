@@ -9,7 +9,10 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 import multiprocessing
+import os
 from pathlib import Path
+import threading
+import time
 
 from maple_controller.allocator import keep_freed_memory
 from maple_design.episodes.batch_runner import run_batch
@@ -24,6 +27,41 @@ they gain little and make a race's small steps, which cannot fill them, no cheap
 (`bench/bench_batch_limit.py`, docs/benchmarks.md)."""
 ProgressCallback = Callable[[int], None]
 """Called with the number of episodes just finished."""
+PARENT_CHECK_S = 0.2
+"""How often a worker checks that the process that started it is still there."""
+
+
+def _exit_with_parent(parent_pid: int) -> None:
+    """End this process as soon as `parent_pid` is no longer its parent (it died)."""
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
+
+
+def start_worker(parent_pid: int) -> None:
+    """Set up a worker process: it ends when its parent dies, and keeps freed memory.
+
+    A parent killed with SIGKILL or SIGTERM runs no clean-up, and a worker waiting for work
+    would otherwise wait forever (it holds its own queue's pipe open); a watching thread ends
+    it instead, whatever its main thread is doing.
+    """
+    threading.Thread(target=_exit_with_parent, args=(parent_pid,), name='parent-watch',
+                     daemon=True).start()
+    keep_freed_memory()  # batches step faster in the workers
+
+
+def worker_pool(jobs: int) -> ProcessPoolExecutor:
+    """Return a pool of `jobs` spawned worker processes set up by `start_worker`."""
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context('spawn'),
+                               initializer=start_worker, initargs=(os.getpid(),))
+
+
+def stop_now(executor: ProcessPoolExecutor) -> None:
+    """Stop `executor`'s workers at once, batches in flight included (on an interrupt)."""
+    processes = list((executor._processes or {}).values())  # noqa: SLF001 - no public way
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
 
 
 def batches(specs: Sequence[EpisodeSpec], batch_size: int) -> Iterator[list[int]]:
@@ -76,9 +114,7 @@ class EpisodePool:
         self.jobs = jobs
         self._executor = None
         if jobs > 1:
-            self._executor = ProcessPoolExecutor(
-                max_workers=jobs, mp_context=multiprocessing.get_context('spawn'),
-                initializer=keep_freed_memory)  # batches step faster in the workers
+            self._executor = worker_pool(jobs)
 
     def run(self, specs: Sequence[EpisodeSpec], batch_size: int = DEFAULT_BATCH_SIZE,
             progress: ProgressCallback | None = None,
@@ -111,17 +147,20 @@ class EpisodePool:
                 future.cancel()
             raise
 
-    def close(self) -> None:
-        """Stop the workers."""
+    def close(self, now: bool = False) -> None:
+        """Stop the workers: after their batches, or `now` (batches in flight are lost)."""
         if self._executor is not None:
-            self._executor.shutdown(wait=True, cancel_futures=True)
+            if now:
+                stop_now(self._executor)
+            else:
+                self._executor.shutdown(wait=True, cancel_futures=True)
             self._executor = None
 
     def __enter__(self) -> EpisodePool:
         return self
 
-    def __exit__(self, *exc_info: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: type | None, *exc_info: object) -> None:
+        self.close(now=exc_type is not None)
 
 
 def run_episodes(specs: Sequence[EpisodeSpec], jobs: int = 1,

@@ -124,8 +124,10 @@ def study_figure(results: StudyResults) -> Figure:
     panels = figure.subplots(1, len(plan.missions), squeeze=False)[0]
     for axes, mission in zip(panels, plan.missions, strict=True):
         _draw_panel(axes, results, mission)
+    recorded, planned = results.designs
+    partial = f', {recorded} of {planned} designs' if results.incomplete else ''
     figure.suptitle(f'Study {plan.study} (paper Fig. {FIGURE_NUMBERS[plan.study]}), '
-                    f'{plan.scale.value} scale')
+                    f'{plan.scale.value} scale{partial}')
     figure.tight_layout()
     return figure
 

@@ -2,10 +2,12 @@
 
 A study plan lists every design (method, mission, budget, seed) and the dummy designs whose
 median is the figures' dotted line. Scales shrink the paper's numbers: `paper` is the paper's
-(10 or 20 designs, 50k runs, budgets 0.5k to 200k), `quick` fits in about an hour on two cores
-(one design per cell, ten assessment runs each), `tiny` runs in seconds on a one-second mission
-of four robots, for tests. A budget a method cannot run (irace
-3.5 refuses budgets below its minimum, e.g. 1350 runs for Chocolate) is kept in the plan as a
+(10 or 20 designs, 50k runs, budgets 0.5k to 200k), `reference` is what a 2-core machine
+computes in about a day, committed design by design (5 designs per cell at 5k runs, Study 2 at
+1k, 5k and 10k, 20 assessment seeds each), `tiny` runs in seconds on a one-second mission of
+four robots, for tests. A budget below irace 3.5's minimum for its default number of
+iterations is raced with the most iterations the budget allows (irace's `nbIterations`, as the
+reference pipeline sets it); a budget no iteration count admits is kept in the plan as a
 skipped cell with the reason, so the report says so instead of silently dropping it.
 """
 
@@ -19,7 +21,7 @@ from types import MappingProxyType
 from maple_design.design.design_run import check_design_budget
 from maple_design.episodes.missions import cached_mission
 from maple_design.methods.methods import method_by_name
-from maple_design.race.budget import BudgetError
+from maple_design.race.budget import BudgetError, iteration_count
 from maple_sim.arena.mission import shipped_missions
 
 SIMULATION = 'simulation'
@@ -49,7 +51,7 @@ class Scale(enum.Enum):
     """How much of the paper a study runs."""
 
     PAPER = 'paper'
-    QUICK = 'quick'
+    REFERENCE = 'reference'
     TINY = 'tiny'
 
 
@@ -65,9 +67,9 @@ class ScaleSettings:
         study3_budget: Study 3's design budget (the paper's 50k).
         dummy_budget: the dummies' budget (the paper's 1k).
         assessment_runs: fresh runs each design's best is assessed on, per environment.
-        pooled: whether a box holds every assessment run of its designs (quick and tiny:
-            some power with few designs) or one point per design, the mean of its runs
-            (paper: one run each, as the paper).
+        pooled: whether a box holds every assessment run of its designs (tiny: some power
+            with one design per cell) or one point per design, the mean of its runs (the
+            statistical unit is the design, as in the paper's figures).
         mission_duration_s: the missions' duration, or None for the shipped 120 s.
         mission_robots: the swarm size, or None for the shipped 20.
     """
@@ -87,11 +89,12 @@ class ScaleSettings:
 SCALES = MappingProxyType({
     Scale.PAPER: ScaleSettings(10, 20, PAPER_BUDGET, tuple((b, b) for b in PAPER_STUDY2_BUDGETS),
                                PAPER_BUDGET, PAPER_DUMMY_BUDGET, 1, pooled=False),
-    Scale.QUICK: ScaleSettings(1, 1, 1400, ((5000, 1400), (50000, 2100)), 1010, 200, 10),
+    Scale.REFERENCE: ScaleSettings(5, 5, 5000, ((1000, 1000), (5000, 5000), (10000, 10000)),
+                                   5000, PAPER_DUMMY_BUDGET, 20, pooled=False),
     Scale.TINY: ScaleSettings(1, 1, 1400, ((5000, 1400), (50000, 1500)), 1010, 100, 8,
                               mission_duration_s=1.0, mission_robots=4),
 })
-"""What each scale runs; `quick` is sized from measured throughput (docs/studies.md)."""
+"""What each scale runs; `reference` is sized from measured throughput (docs/studies.md)."""
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,8 @@ class DesignPlan:
         budget: simulation runs (the scale's).
         paper_budget: the budget of the paper's cell this design stands for.
         seed: the design's seed.
+        iterations: irace's nbIterations when the budget needs fewer than the default, or
+            None (the default).
         skipped: why the design cannot run (a budget below the method's minimum), or ''.
     """
 
@@ -112,6 +117,7 @@ class DesignPlan:
     budget: int
     paper_budget: int
     seed: int
+    iterations: int | None = None
     skipped: str = ''
 
     @property
@@ -185,13 +191,25 @@ def parse_study(value: str | int) -> int:
     return int(value)
 
 
-def _budget_problem(method: str, mission: str, budget: int) -> str:
-    """Return why `method` cannot design with `budget` runs on `mission`, or ''."""
-    try:
-        check_design_budget(method_by_name(method, objective_of(mission)), budget)
-    except BudgetError as error:
-        return str(error)
-    return ''
+def budget_fit(method: str, mission: str, budget: int) -> tuple[int | None, str]:
+    """Return (iterations, problem) for designing with `method` and `budget` on `mission`.
+
+    The iterations are None when irace's default number admits the budget, else the most
+    iterations that do; the problem is why no number does, or ''.
+    """
+    design_method = method_by_name(method, objective_of(mission))
+    space = design_method.space
+    counts = [None] if space is None else [None, *range(iteration_count(space.num_variables)
+                                                         - 1, 0, -1)]
+    problem = ''
+    for iterations in counts:
+        try:
+            check_design_budget(design_method, budget, iterations)
+        except BudgetError as error:
+            problem = problem or str(error)
+            continue
+        return iterations, ''
+    return None, problem
 
 
 def objective_of(mission: str) -> str:
@@ -232,12 +250,12 @@ def study_plan(study: int, scale: Scale, missions: Sequence[str] = MISSIONS) -> 
     methods, budgets, count = _cells(study, settings)
     designs = tuple(
         DesignPlan(method, mission, budget, paper_budget, FIRST_DESIGN_SEED + k,
-                   _budget_problem(method, mission, budget))
+                   *budget_fit(method, mission, budget))
         for mission in missions for paper_budget, budget in budgets for method in methods
         for k in range(count))
     dummies = tuple(DesignPlan('dummy', mission, settings.dummy_budget, PAPER_DUMMY_BUDGET,
                                FIRST_DESIGN_SEED,
-                               _budget_problem('dummy', mission, settings.dummy_budget))
+                               *budget_fit('dummy', mission, settings.dummy_budget))
                     for mission in missions)
     environments = (SIMULATION, PSEUDO_REALITY) if study == 1 else (SIMULATION,)
     return StudyPlan(study, scale, settings, tuple(missions), methods, designs, dummies,

@@ -7,6 +7,7 @@ one. The comparisons are the paper's (`claims`), each tested with `rank_sum_test
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import json
 from pathlib import Path
@@ -19,6 +20,8 @@ from maple_design.studies.figures import FIGURE_NUMBERS, save_figure, study_figu
 from maple_design.studies.plans import StudyPlan
 from maple_design.studies.results import StudyResults
 from maple_design.studies.statistics import Outcome, rank_sum_test, RankSumTest
+from maple_design.studies.units import study_units
+from maple_design.studies.verification import Check, verification_lines
 
 REPORT_FILE = 'report.md'
 RESULTS_FILE = 'results.json'
@@ -114,13 +117,23 @@ def _claim_table(tested: list[TestedClaim]) -> list[str]:
     return lines
 
 
-def study_report(results: StudyResults) -> str:
-    """Return the Markdown report of a study's results."""
+def _completeness(results: StudyResults) -> list[str]:
+    recorded, planned = results.designs
+    if not results.incomplete:
+        return [f'All {planned} designs of the plan are recorded.']
+    return [f'**{recorded} of {planned} designs** are recorded: the study is incomplete, and '
+            'every box and test below stands on the designs recorded so far.']
+
+
+def study_report(results: StudyResults, checks: Sequence[Check] = ()) -> str:
+    """Return the Markdown report of a study's results and of the checks of its records."""
     plan = results.plan
     tested, missing = tested_claims(results)
     agreeing = sum(item.agrees for item in tested)
     stem = figure_stem(plan)
-    lines = [f'# Study {plan.study}: {STUDY_TITLES[plan.study]}', '',
+    units = {name: None for name in _unit_names(results)}
+    lines = [f'# Study {plan.study}: {STUDY_TITLES[plan.study]}', '', *_completeness(results),
+             '',
              f"Reproduces the paper's Study {plan.study} (Fig. {FIGURE_NUMBERS[plan.study]}). "
              'Every comparison the paper states is tested with a two-sided Wilcoxon rank-sum '
              'test at 95 % ("better" / "worse": p < 0.05, in the direction of the rank sums).',
@@ -134,10 +147,15 @@ def study_report(results: StudyResults) -> str:
     if missing:
         lines += ['', 'Not tested (a box this scale does not run): ' + '; '.join(
             f'{c.a.label()} vs {c.b.label()} ({c.a.mission})' for c in missing) + '.']
+    lines += ['', '## Records checked on other commits', '', *verification_lines(checks, units)]
     if results.incomplete:
-        lines += ['', '**Incomplete** (resume the study to finish): '
-                  + ', '.join(results.incomplete) + '.']
+        lines += ['', 'Not recorded yet: ' + ', '.join(results.incomplete) + '.']
     return '\n'.join(lines) + '\n'
+
+
+def _unit_names(results: StudyResults) -> list[str]:
+    """Return the names of the study's units (recorded or not)."""
+    return [unit.key.name for unit in study_units(results.plan)]
 
 
 def figure_stem(plan: StudyPlan) -> str:
@@ -159,14 +177,16 @@ def results_document(results: StudyResults) -> dict[str, object]:
                          'u_statistic': t.test.u_statistic, 'source': t.claim.source}
                         for t in tested],
         'not_tested': [f'{c.a.label()} vs {c.b.label()} ({c.a.mission})' for c in missing],
+        'designs': {'recorded': results.designs[0], 'planned': results.designs[1]},
         'incomplete': list(results.incomplete)}
 
 
-def write_study_outputs(results: StudyResults, folder: Path) -> list[Path]:
+def write_study_outputs(results: StudyResults, folder: Path,
+                        checks: Sequence[Check] = ()) -> list[Path]:
     """Write report.md, results.json and the PNG and SVG figures into `folder`."""
     figure = study_figure(results)
     png, svg = save_figure(figure, folder, figure_stem(results.plan))
     report, document = folder / REPORT_FILE, folder / RESULTS_FILE
-    report.write_text(study_report(results))
+    report.write_text(study_report(results, checks))
     document.write_text(json.dumps(results_document(results), indent=2) + '\n')
     return [report, document, png, svg]

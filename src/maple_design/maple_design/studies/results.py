@@ -3,19 +3,21 @@
 A box is a `claims.Side` (method, mission, paper budget, environment). It holds, per design
 of its cell, the mean of the design's assessment runs, or every run when the scale pools them
 (`ScaleSettings.pooled`); the dummy's box holds its assessment runs in blocks of the same size,
-so that it has as many points as a cell has designs. Scores are read from the journals.
+so that it has as many points as a cell has designs. Scores are read from the units' records
+alone, so the same records give the same boxes on any machine.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from maple_design.studies.claims import DUMMY, Side
-from maple_design.studies.execution import assessment_scores
 from maple_design.studies.plans import DesignPlan, SIMULATION, StudyPlan
+from maple_design.studies.records import UnitRecord
+from maple_design.studies.units import unit_of, UnitKey
 
 
 @dataclass(frozen=True)
@@ -25,12 +27,14 @@ class StudyResults:
     Attributes:
         plan: the plan.
         boxes: (side, scores) pairs in figure order; a box of no complete design is absent.
-        incomplete: folder names of designs not complete yet.
+        incomplete: names of the units not recorded yet.
+        designs: (recorded, planned) designs, dummies included, of the plan.
     """
 
     plan: StudyPlan
     boxes: tuple[tuple[Side, tuple[float, ...]], ...]
     incomplete: tuple[str, ...]
+    designs: tuple[int, int] = (0, 0)
 
     def box(self, side: Side) -> tuple[float, ...] | None:
         """Return the scores of `side`, or None if the study has no such box."""
@@ -56,20 +60,22 @@ def _points(plan: StudyPlan, design: DesignPlan, scores: list[float]) -> list[fl
     return [float(np.mean(scores[k:k + size])) for k in range(0, len(scores), size)]
 
 
-def collect_results(plan: StudyPlan, folder: Path) -> StudyResults:
-    """Return the boxes of the study in `folder`, from the journals of its complete designs."""
+def collect_results(plan: StudyPlan, records: Mapping[UnitKey, UnitRecord]) -> StudyResults:
+    """Return the boxes of `plan` from the records of its units (absent ones: incomplete)."""
     boxes: dict[Side, list[float]] = {}
-    incomplete = []
+    incomplete, planned = [], 0
     for design in (*plan.dummies, *plan.designs):
         if design.skipped:
             continue
+        planned += 1
+        unit = unit_of(plan, design)
+        record = records.get(unit.key)
+        if record is None:
+            incomplete.append(unit.key.name)
+            continue
         environments = (SIMULATION,) if design.method == DUMMY else plan.environments
         for environment in environments:
-            scores = assessment_scores(plan, folder, design, environment)
-            if scores is None:
-                incomplete.append(f'{design.folder_name} ({environment})')
-                continue
             boxes.setdefault(side_of(design, environment), []).extend(
-                _points(plan, design, scores))
+                _points(plan, design, list(record.assessment[environment].scores)))
     ordered = tuple((side, tuple(scores)) for side, scores in boxes.items())
-    return StudyResults(plan, ordered, tuple(incomplete))
+    return StudyResults(plan, ordered, tuple(incomplete), (planned - len(incomplete), planned))
