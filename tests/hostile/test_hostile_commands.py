@@ -9,6 +9,7 @@ exit status, exactly one line on stderr, no traceback, and no run folder left be
 from __future__ import annotations
 
 from collections.abc import Callable
+import json
 import os
 from pathlib import Path
 import resource
@@ -165,10 +166,16 @@ CASES = [
     ('study', ['1', '--scale', 'galactic']),
     ('study', ['1', '--jobs', '0']),
     ('study', ['1', '--batch-size', '1000000000']),
-    ('study', ['--resume', '{H}/study-deep']),
-    ('study', ['--resume', '{H}/study-types']),
-    ('study', ['--resume', '{H}/study', '--scale', 'paper']),
-    ('study', ['--resume', '{H}/study', '--out', '{H}/elsewhere']),
+    ('study', ['1', '--scale', 'tiny', '--records', '{H}/study/records-file']),
+    ('study', ['1', '--scale', 'tiny', '--records', '{H}/study/deep', '--status']),
+    ('study', ['1', '--scale', 'tiny', '--records', '{H}/study/types', '--report',
+               '--out', '{H}/study/out']),
+    ('study', ['1', '--scale', 'tiny', '--records', '{H}/study/partial']),
+    ('study', ['1', '--scale', 'tiny', '--records', '{H}/study/deep', '--verify', '1']),
+    ('study', ['1', '--scale', 'paper']),
+    ('study', ['1', '--for', 'soon']),
+    ('study', ['1', '--for', '0m']),
+    ('study', ['1', '--units', '0']),
     ('study', []),
     ('study', ['1', '--missions', 'atlantis']),
     ('study', ['1', '--missions', *(['foraging'] * 3000)]),
@@ -212,9 +219,13 @@ def _write_run_folders(folder: Path) -> None:
     run_folder(folder / 'bomb-mission', {'mission': str(folder / 'bomb.yaml')})
     run_folder(folder / 'fixed-parameters', {'parameters': str(folder / 'fixed.txt')})
     run_folder(folder / 'long-method', {'method': 'm' * 100_000})
-    write(folder, 'study/study.json', '{"study": 1, "scale": "tiny", "missions": ["foraging"]}')
-    write(folder, 'study-deep/study.json', '{"study": ' + '[' * 50_000)
-    write(folder, 'study-types/study.json', '{"study": "1", "scale": 3, "missions": "x"}')
+    write(folder, 'study/records-file', 'not a folder\n')
+    unit = 'dummy-foraging-100-seed1.json'  # Study 1's first unit at the tiny scale
+    write(folder, f'study/deep/{unit}', '{"version": ' + '[' * 50_000)
+    write(folder, f'study/types/{unit}', '{"version": 1, "unit": "dummy"}')
+    write(folder, f'study/partial/{unit}', json.dumps(
+        {'version': 1, 'unit': {'method': 'maple', 'mission': 'foraging', 'budget': 5,
+                                'seed': 1}}))
 
 
 def _write_inputs(folder: Path) -> None:

@@ -9,6 +9,7 @@ import json
 import os
 from pathlib import Path
 import signal
+import shutil
 import sqlite3
 import subprocess
 import time
@@ -17,10 +18,16 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from maple_design.cli import study
+from maple_design.design.design_run import check_design_budget
+from maple_design.design.journal import Journal
+from maple_design.methods.methods import method_by_name
+from maple_design.race.budget import BudgetError
 from maple_design.studies.claims import DUMMY, paper_claims
 from maple_design.studies.figures import DUMMY_LINE_ID, study_figure
 from maple_design.studies.plans import (
     PAPER_STUDY2_BUDGETS,
+    budget_fit,
     PSEUDO_REALITY,
     Scale,
     SIMULATION,
@@ -28,7 +35,10 @@ from maple_design.studies.plans import (
 )
 from maple_design.studies.report import study_report
 from maple_design.studies.results import side_of, StudyResults
+from maple_design.studies.records import journal_digest
 from maple_design.studies.statistics import Outcome, rank_sum_test
+from maple_design.studies.units import study_units, unit_config, unit_folder, UnitKey
+from support.process_tree import alive
 from support.repository import WORKSPACE
 from support.ros_processes import ros_environment
 
@@ -86,11 +96,49 @@ def test_the_paper_scale_runs_the_papers_numbers():
     assert {d.budget for d in one.dummies} == {1000}
 
 
-def test_budgets_below_irace_minimum_are_kept_as_skipped_cells_with_the_reason():
-    skipped = {(d.method, d.budget) for d in study_plan(2, Scale.PAPER).designs if d.skipped}
-    assert skipped == {('chocolate', 500), ('chocolate', 1000), ('maple', 500)}
-    reasons = {d.skipped for d in study_plan(2, Scale.PAPER).designs if d.skipped}
-    assert all('below the minimum' in reason for reason in reasons)
+def test_the_reference_scale_runs_five_designs_a_cell_at_the_budgets_it_names():
+    one, two, three = (study_plan(k, Scale.REFERENCE) for k in (1, 2, 3))
+    assert len(one.designs) == 3 * 2 * 5 and {d.budget for d in one.designs} == {5000}
+    assert sorted({d.budget for d in two.designs}) == [1000, 5000, 10000]
+    assert len(three.designs) == 6 * 2 * 5
+    assert one.settings.assessment_runs == 20 and not one.settings.pooled
+    assert {d.budget for d in one.dummies} == {1000}
+
+
+def test_budgets_below_irace_minimum_race_with_the_most_iterations_the_budget_allows():
+    fewer = {(d.method, d.budget, d.iterations) for d in study_plan(2, Scale.PAPER).designs
+             if d.iterations is not None}
+    assert fewer == {('chocolate', 500, 5), ('chocolate', 1000, 7), ('maple', 500, 5)}
+    assert not any(d.skipped for d in study_plan(2, Scale.PAPER).designs)
+    for method, budget, iterations in fewer:
+        check_design_budget(method_by_name(method, 'maximise'), budget, iterations)
+        with pytest.raises(BudgetError):
+            check_design_budget(method_by_name(method, 'maximise'), budget, iterations + 1)
+
+
+def test_no_iteration_count_fits_a_budget_too_small_and_the_plan_says_why():
+    iterations, problem = budget_fit('chocolate', 'foraging', 40)
+    assert iterations is None and 'below the minimum' in problem
+
+
+def test_studies_share_their_common_units_once():
+    plans = [study_plan(k, Scale.REFERENCE) for k in (1, 2, 3)]
+    units = study.merged_units(plans)
+    assert len(units) == len({unit.key for unit in units}) == 122
+    assert [unit.key.method for unit in units[:2]] == ['dummy', 'dummy']
+    seeds = [unit.key.seed for unit in units[2:]]
+    assert seeds == sorted(seeds), 'seed by seed, so a cut-short study is even across cells'
+    shared = UnitKey('maple', 'foraging', 5000, 1)
+    assert all(shared in {u.key for u in study_units(plan)} for plan in plans)
+
+
+def test_every_designed_unit_is_assessed_in_both_environments_whichever_study_lists_it():
+    for k in (1, 2, 3):
+        plan = study_plan(k, Scale.REFERENCE)
+        for unit in study_units(plan):
+            expected = ({SIMULATION: 100} if unit.key.method == DUMMY else
+                        {SIMULATION: 20, PSEUDO_REALITY: 20})
+            assert dict(unit.assessment) == expected, unit.key
 
 
 @pytest.mark.parametrize('study', [1, 2, 3])
@@ -145,22 +193,37 @@ def test_the_report_tables_every_claim_of_the_missions_run():
 
 # --- end to end, tiny scale -------------------------------------------------------------------
 
-def study_command(study: int, out: Path) -> list[str]:
-    return [ROS2, 'run', 'maple_design', 'study', str(study), '--scale', 'tiny', '--missions',
-            MISSION, '--out', str(out)]
+def executable(name: str) -> list[str]:
+    """The command of a maple_design executable itself, as `ros2 run` starts it.
+
+    A signal must reach the command itself: `ros2 run` forwards SIGINT and SIGTERM, but a
+    SIGKILL would only end `ros2 run` and leave its child running.
+    """
+    return [str(WORKSPACE / 'install' / 'lib' / 'maple_design' / name)]
 
 
-def run_study(study: int, out: Path) -> Path:
-    result = subprocess.run(study_command(study, out), env=ros_environment(),
-                            capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stderr[-3000:]
-    return out
+def study_command(studies: list[int], records: Path, work: Path, *options: str,
+                  program: tuple[str, ...] = (ROS2, 'run', 'maple_design', 'study')
+                  ) -> list[str]:
+    return [*program, *map(str, studies), '--scale', 'tiny', '--missions', MISSION, '--jobs',
+            '2', '--records', str(records), '--work', str(work), *options]
+
+
+def run_command(command: list[str], expected: int = 0) -> subprocess.CompletedProcess:
+    result = subprocess.run(command, env=ros_environment(), capture_output=True, text=True,
+                            timeout=900)
+    assert result.returncode == expected, result.stderr[-3000:]
+    return result
 
 
 @pytest.fixture(scope='module')
-def studies(tmp_path_factory) -> dict[int, Path]:
-    root = tmp_path_factory.mktemp('studies')
-    return {study: run_study(study, root / f'study{study}') for study in (1, 2, 3)}
+def campaign(tmp_path_factory) -> Path:
+    """The three tiny studies designed together, and each one's report from the records."""
+    root = tmp_path_factory.mktemp('campaign')
+    run_command(study_command([1, 2, 3], root / 'records', root / 'work'))
+    run_command(study_command([1, 2, 3], root / 'records', root / 'work', '--report', '--out',
+                              str(root / 'out')))
+    return root
 
 
 def post_evaluation_rows(journal: Path) -> list[float]:
@@ -169,12 +232,13 @@ def post_evaluation_rows(journal: Path) -> list[float]:
             'SELECT score FROM evaluations WHERE candidate = -1 ORDER BY task')]
 
 
-def journal_boxes(study: int, folder: Path) -> dict[str, list[float]]:
+def journal_boxes(k: int, work: Path) -> dict[str, list[float]]:
     """Every box recomputed from the journals (tiny pools the assessment runs)."""
-    plan = study_plan(study, Scale.TINY, (MISSION,))
+    plan = study_plan(k, Scale.TINY, (MISSION,))
     boxes: dict[str, list[float]] = {}
     for design in (*plan.dummies, *plan.designs):
-        run = folder / 'designs' / design.folder_name
+        run = unit_folder(work, UnitKey(design.method, design.mission, design.budget,
+                                        design.seed))
         environments = (SIMULATION,) if design.method == DUMMY else plan.environments
         for environment in environments:
             journal = run / ('journal.sqlite' if environment == SIMULATION else
@@ -185,13 +249,12 @@ def journal_boxes(study: int, folder: Path) -> dict[str, list[float]]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('study', [1, 2, 3])
-def test_a_tiny_study_writes_report_figures_and_statistics_consistent_with_its_journals(
-        studies, study):
-    folder = studies[study]
+@pytest.mark.parametrize('k', [1, 2, 3])
+def test_a_tiny_study_reports_from_its_records_what_its_journals_hold(campaign, k):
+    folder = campaign / 'out' / f'study{k}'
     document = json.loads((folder / 'results.json').read_text())
     boxes = {box['box']: box['scores'] for box in document['boxes']}
-    assert boxes == journal_boxes(study, folder)
+    assert boxes == journal_boxes(k, campaign / 'work')
     for comparison in document['comparisons']:
         a, b = boxes[comparison['a']], boxes[comparison['b']]
         assert comparison['p_value'] == rank_sum_test(a, b).p_value
@@ -201,12 +264,51 @@ def test_a_tiny_study_writes_report_figures_and_statistics_consistent_with_its_j
     figures = {path.suffix: path for path in folder.glob('study*-fig*.*')}
     assert figures['.png'].read_bytes()[:4] == b'\x89PNG'
     assert DUMMY_LINE_ID in figures['.svg'].read_text()
-    assert not document['incomplete']
+    planned = len(study_units(study_plan(k, Scale.TINY, (MISSION,))))
+    assert document['designs'] == {'recorded': planned, 'planned': planned}
+    assert not document['incomplete'] and f'All {planned} designs' in report
 
 
-def journaled_count(folder: Path) -> int:
+@pytest.mark.slow
+def test_the_status_counts_every_unit_of_the_studies_once(campaign):
+    status = run_command(study_command([1, 2, 3], campaign / 'records', campaign / 'work',
+                                       '--status')).stdout
+    units = study.merged_units([study_plan(k, Scale.TINY, (MISSION,)) for k in (1, 2, 3)])
+    assert f'together: {len(units)} of {len(units)} units recorded' in status
+    assert 'runs: ' in status and ', 0 left' in status
+
+
+@pytest.mark.slow
+def test_a_unit_designed_in_a_study_journals_what_race_alone_journals(campaign, tmp_path):
+    plan = study_plan(3, Scale.TINY, (MISSION,))
+    unit = next(u for u in study_units(plan) if u.key.method == 'maple-sp')
+    config = unit_config(plan, campaign / 'work', unit, SIMULATION)
+    run_command([ROS2, 'run', 'maple_design', 'race', '--method', config.method, '--mission',
+                 config.mission, '--budget', str(config.budget), '--seed', str(config.seed),
+                 '--post-eval', str(config.post_eval), '--record', '0', '--out',
+                 str(tmp_path / 'alone')])
+    journals = [Journal(folder / 'journal.sqlite', config.identity())
+                for folder in (unit_folder(campaign / 'work', unit.key), tmp_path / 'alone')]
+    in_study, alone = (journal_digest({SIMULATION: journal}) for journal in journals)
+    assert in_study == alone and alone[1] >= unit.key.budget
+
+
+def session_processes(session: int) -> list[int]:
+    """Every live process of the session `session`."""
+    found = []
+    for entry in Path('/proc').iterdir():
+        if entry.name.isdigit():
+            try:
+                if os.getsid(int(entry.name)) == session and alive(int(entry.name)):
+                    found.append(int(entry.name))
+            except (ProcessLookupError, PermissionError):
+                continue
+    return found
+
+
+def journaled_count(work: Path) -> int:
     total = 0
-    for journal in folder.glob('designs/*/journal.sqlite'):
+    for journal in work.glob('**/journal.sqlite'):
         try:
             with sqlite3.connect(journal) as db:
                 total += db.execute('SELECT COUNT(*) FROM evaluations').fetchone()[0]
@@ -215,31 +317,73 @@ def journaled_count(folder: Path) -> int:
     return total
 
 
-@pytest.mark.slow
-def test_a_study_killed_and_resumed_writes_the_same_report(studies, tmp_path):
-    out = tmp_path / 'killed'
-    process = subprocess.Popen(study_command(2, out), env=ros_environment(),
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def kill_mid_way(command: list[str], work: Path, signal_number: int) -> None:
+    """Start `command`, send it `signal_number` once journals hold 1500 rows; no process stays."""
+    process = subprocess.Popen(command, env=ros_environment(), stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and process.poll() is None:
-        if journaled_count(out) >= 2000:  # the dummy done, the first design part-way
-            os.kill(process.pid, signal.SIGKILL)
+        if journaled_count(work) >= 1500:  # the dummy done, designs part-way
+            os.kill(process.pid, signal_number)
             break
         time.sleep(0.05)
-    process.wait()
-    assert process.returncode == -signal.SIGKILL, 'the study was killed mid-way'
-    resumed = subprocess.run([ROS2, 'run', 'maple_design', 'study', '--resume', str(out)],
-                             env=ros_environment(), capture_output=True, text=True, timeout=600)
-    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    process.wait(timeout=60)
+    assert process.returncode != 0, 'the study was stopped mid-way'
+    ends = time.monotonic() + 5
+    while session_processes(process.pid) and time.monotonic() < ends:
+        time.sleep(0.1)
+    assert not session_processes(process.pid), 'no worker outlives the study'
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('signal_number', [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
+def test_a_study_stopped_by_any_signal_leaves_no_process_and_resumes_to_the_same_report(
+        campaign, tmp_path, signal_number):
+    records, work = tmp_path / 'records', tmp_path / 'work'
+    kill_mid_way(study_command([2], records, work, program=tuple(executable('study'))), work,
+                 signal_number)
+    run_command(study_command([2], records, work))
+    run_command(study_command([2], records, work, '--report', '--out', str(tmp_path / 'out')))
     for name in ('report.md', 'results.json', 'study2-fig5.svg'):
-        assert (out / name).read_text() == (studies[2] / name).read_text(), name
+        assert (tmp_path / 'out' / name).read_text() == \
+            (campaign / 'out' / 'study2' / name).read_text(), name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('signal_number', [signal.SIGKILL, signal.SIGTERM])
+def test_a_race_killed_leaves_no_worker_behind(tmp_path, signal_number):
+    plan = study_plan(3, Scale.TINY, (MISSION,))
+    mission = unit_config(plan, tmp_path, study_units(plan)[1], SIMULATION).mission
+    command = [*executable('race'), '--method', 'maple', '--mission', mission, '--budget', '5000',
+               '--jobs', '2', '--out', str(tmp_path / 'run')]
+    kill_mid_way(command, tmp_path, signal_number)
+
+
+@pytest.mark.slow
+def test_verify_re_runs_recorded_units_and_names_the_ones_that_differ(campaign, tmp_path):
+    records = tmp_path / 'records'
+    shutil.copytree(campaign / 'records', records)
+    result = run_command(study_command([3], records, tmp_path / 'work', '--verify', '2'))
+    assert 'all match their records' in result.stdout
+    checks = json.loads((tmp_path / 'verification.json').read_text())
+    assert len(checks) == 1 and len(checks[0]['units']) == 2 and not checks[0]['mismatched']
+    for path in records.glob('*.json'):
+        document = json.loads(path.read_text())
+        document['assessment']['simulation']['scores'][0] += 1
+        path.write_text(json.dumps(document))
+    failed = run_command(study_command([3], records, tmp_path / 'work', '--verify', '1'), 1)
+    assert 'differ from their records' in failed.stderr and '(assessment)' in failed.stderr
+    run_command(study_command([3], records, tmp_path / 'work', '--report', '--out',
+                              str(tmp_path / 'out')))
+    report = (tmp_path / 'out' / 'report.md').read_text()
+    assert '## Records checked on other commits' in report and '| 2 | none |' in report
+    assert failed.stderr.split(': ')[-1].split(' (')[0] in report  # the differing unit
 
 
 # --- command line -----------------------------------------------------------------------------
 
 def one_line_error(capsys, argv: list[str]) -> str:
-    from maple_design.cli.study import main
-    assert main(argv) == 2
+    assert study.main(argv) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1, lines
     return lines[0]
@@ -251,18 +395,21 @@ def one_line_error(capsys, argv: list[str]) -> str:
     (['2', '--missions', 'atlantis'], "unknown mission 'atlantis'"),
     ([], 'say which study to run'),
     (['1', '--batch-size', '0'], '--batch-size must be in [1, 4096], got 0'),
+    (['1', '--for', 'tomorrow'], 'expected a duration such as 150m'),
+    (['1', '--for', '31d'], 'expected a duration'),
+    (['1', '--for', '0s'], 'must be more than 0 s'),
+    (['1', '--scale', 'paper'], 'the paper scale is for --dry-run'),
+    (['1', '--at-once', '0'], '--at-once must be in'),
 ])
 def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, message):
-    out = tmp_path / 'study'
-    assert message in one_line_error(capsys, [*argv, '--out', str(out)])
-    assert not out.exists()
+    records, work = tmp_path / 'records', tmp_path / 'work'
+    error = one_line_error(capsys, [*argv, '--records', str(records), '--work', str(work)])
+    assert message in error
+    assert not records.exists() and not work.exists()
 
 
-def test_an_existing_study_folder_is_never_overwritten(capsys, tmp_path):
-    (tmp_path / 'study.json').write_text('{}')
-    error = one_line_error(capsys, ['1', '--scale', 'tiny', '--out', str(tmp_path)])
-    assert 'already exists and is not empty (resume it with --resume)' in error
+@pytest.mark.parametrize('text, seconds', [('90s', 90), ('150m', 9000), ('2h30m', 9000),
+                                           ('1h', 3600), ('1h0m5s', 3605)])
+def test_durations_read_as_hours_minutes_and_seconds(text, seconds):
+    assert study.parse_duration(text) == seconds
 
-
-def test_resuming_a_folder_that_is_no_study_is_named(capsys, tmp_path):
-    assert 'is not a study folder' in one_line_error(capsys, ['--resume', str(tmp_path)])

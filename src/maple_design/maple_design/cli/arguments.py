@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator
+from contextlib import contextmanager
+import signal
 from typing import NoReturn
 
 MAX_JOBS = 256
@@ -34,3 +37,21 @@ def check_count(option: str, value: int, low: int, high: int) -> int:
     return value
 
 
+
+
+def _interrupt(signum: int, frame: object) -> NoReturn:
+    raise KeyboardInterrupt
+
+
+@contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """While the context lasts, SIGTERM stops the command as Ctrl-C does: cleanly.
+
+    `timeout`, systemd and batch schedulers end a command with SIGTERM; as an interrupt, the
+    command stops its workers and says what it kept instead of dying mid-write.
+    """
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

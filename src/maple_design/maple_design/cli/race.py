@@ -42,6 +42,7 @@ from maple_design.cli.arguments import (
     ArgumentParser,
     check_count,
     CountError,
+    terminate_as_interrupt,
     MAX_BATCH_SIZE,
     MAX_JOBS,
 )
@@ -368,7 +369,8 @@ def main(argv: list[str] | None = None) -> int:
         notice = digits_notice(config)
         if notice is not None:
             print(notice, file=sys.stderr)
-        print(design(config, folder, args))
+        with terminate_as_interrupt():
+            print(design(config, folder, args))
     except SchedulerLostError as error:
         print(lost_scheduler_message(error, folder), file=sys.stderr)
         return 3

@@ -20,7 +20,6 @@ from collections.abc import Sequence
 from pathlib import Path
 import re
 import shutil
-import signal
 import sys
 import tempfile
 import time
@@ -28,7 +27,7 @@ import time
 from maple_controller.allocator import keep_freed_memory
 from maple_controller.user_input import excerpt
 from maple_design.cli import race
-from maple_design.cli.arguments import ArgumentParser, check_count
+from maple_design.cli.arguments import ArgumentParser, check_count, terminate_as_interrupt
 from maple_design.design.run_folder import DESIGN_SUBSTEPS
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
 from maple_design.episodes.shared_pool import SharedPool
@@ -379,18 +378,13 @@ def run(args: argparse.Namespace) -> str:
     return run_units(args, plans, records, work)
 
 
-def interrupt(signum: int, frame: object) -> None:
-    """Turn SIGTERM (timeout, systemd, batch schedulers) into an interrupt: a clean stop."""
-    raise KeyboardInterrupt
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run the command; user errors are one line and exit 2; an interrupt says what is kept."""
     args = parser().parse_args(sys.argv[1:] if argv is None else argv)
     keep_freed_memory()  # batches step faster (maple_controller.allocator)
-    previous = signal.signal(signal.SIGTERM, interrupt)
     try:
-        print(run(args))
+        with terminate_as_interrupt():
+            print(run(args))
     except VerificationFailed as error:
         print(f'study: {error}', file=sys.stderr)
         return 1
@@ -401,8 +395,6 @@ def main(argv: list[str] | None = None) -> int:
         print('\nstudy: interrupted; finished units are recorded, and the journals in the work '
               'folder resume the others: run the same command again', file=sys.stderr)
         return 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     return 0
 
 
