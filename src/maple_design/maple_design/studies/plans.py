@@ -1,4 +1,6 @@
-"""The paper's three studies as values: which designs each runs, at which scale (SPEC section 6).
+"""The paper's three studies as values: which designs each runs, at which scale.
+
+The studies are described in docs/reference-model.md, "Studies", and docs/studies.md.
 
 A study plan lists every design (method, mission, budget, seed) and the dummy designs whose
 median is the figures' dotted line. Scales shrink the paper's numbers: `paper` is the paper's
