@@ -40,7 +40,7 @@ def source_files(root: Path) -> list[Path]:
 
 
 def citations(root: Path, base: Path) -> list[tuple[str, int, str]]:
-    """Return (file relative to `base`, line number, line) for each line under `root` that cites."""
+    """Return (file relative to `base`, line number, line) of each citing line under `root`."""
     hits = []
     for path in source_files(root):
         try:
