@@ -18,6 +18,12 @@ INPUT_NAMES: tuple[str, ...] = (
     *(f'ground_{k}' for k in range(3)), 'rab_count',
     *(f'rab_projection_{k}' for k in range(4)))
 """The 24 inputs, in order: 8 proximity, 8 light, 3 ground, n and V_d on four unit vectors."""
+FIRST_PROXIMITY_INPUT = INPUT_NAMES.index('proximity_0')
+FIRST_LIGHT_INPUT = INPUT_NAMES.index('light_0')
+FIRST_GROUND_INPUT = INPUT_NAMES.index('ground_0')
+NEIGHBOUR_COUNT_INPUT = INPUT_NAMES.index('rab_count')
+FIRST_PROJECTION_INPUT = INPUT_NAMES.index('rab_projection_0')
+"""Where each group of `INPUT_NAMES` starts: the forward passes index inputs by these names."""
 OUTPUT_NAMES: tuple[str, ...] = ('left_wheel', 'right_wheel')
 NUM_INPUTS = len(INPUT_NAMES)
 NUM_OUTPUTS = len(OUTPUT_NAMES)

@@ -36,13 +36,25 @@ from maple_controller.reference_model import SensorReadings, WheelCommand
 from maple_controller.software import ControlSoftware
 from maple_design.execution.input_processing import (
     initial_histories,
+    InputHistories,
     label_units,
     reading_arrays,
 )
 from maple_design.execution.modules import profile_values, ProfileValues
-from maple_design.execution.networks import projection_units, step_networks
-from maple_design.execution.state_machines import step_state_machines
-from maple_design.execution.trees import child_tables, step_maple_trees, step_trees
+from maple_design.execution.networks import NetworkTables, projection_units, step_networks
+from maple_design.execution.state_machines import (
+    MachineState,
+    MachineTables,
+    step_state_machines,
+)
+from maple_design.execution.trees import (
+    child_tables,
+    MapleTreeTables,
+    step_maple_trees,
+    step_trees,
+    TreeState,
+    TreeTables,
+)
 
 IntArray = NDArray[np.int64]
 KernelState = tuple[NDArray, ...]
@@ -55,7 +67,8 @@ class KindKernel:
     Attributes:
         episodes: (K,) int64, their indices in the batch, increasing.
         streams: the random streams the kernel draws on (keyed per episode at reset).
-        tables: the compiled tables of their software, as the kernel takes them.
+        tables: the compiled tables of their software, as the kernel takes them (a
+            NamedTuple: `trees.TreeTables` and its siblings).
         initial_state: makes the state of new episodes of N robots (arrays, updated in place).
         kernel: steps them (`trees.step_trees` and its siblings).
     """
@@ -73,29 +86,29 @@ def _behaviour_state(shape: tuple[int, ...]) -> KernelState:
 
 def _maple_kernel(episodes: IntArray, executor: MapleTreeExecutor) -> KindKernel:
     trees = executor.compiled
-    tables = (trees.num_branches, trees.condition, trees.condition_node, trees.p, trees.w,
-              trees.behaviour, trees.parameter)
-    return KindKernel(episodes, MAPLE_TREE_STREAMS, tables, lambda num_robots: (
+    tables = MapleTreeTables(trees.num_branches, trees.condition, trees.condition_node, trees.p,
+                             trees.w, trees.behaviour, trees.parameter)
+    return KindKernel(episodes, MAPLE_TREE_STREAMS, tables, lambda num_robots: TreeState(
         np.zeros((len(episodes), num_robots), dtype=np.int64),
         *_behaviour_state((len(episodes), trees.sink + 1, num_robots))), step_maple_trees)
 
 
 def _tree_kernel(episodes: IntArray, executor: TreeExecutor) -> KindKernel:
     trees = executor.compiled
-    tables = (trees.node_type, trees.module, trees.parameter, trees.p, trees.w,
-              trees.success_probability, *child_tables(trees))
+    tables = TreeTables(trees.node_type, trees.module, trees.parameter, trees.p, trees.w,
+                        trees.success_probability, *child_tables(trees))
     shape = (len(episodes), trees.num_nodes)
-    return KindKernel(episodes, TREE_STREAMS, tables, lambda num_robots: (
+    return KindKernel(episodes, TREE_STREAMS, tables, lambda num_robots: TreeState(
         np.zeros((*shape, num_robots), dtype=np.int64),
         *_behaviour_state((*shape, num_robots))), step_trees)
 
 
 def _machine_kernel(episodes: IntArray, executor: StateMachineExecutor) -> KindKernel:
     machines = executor.compiled
-    tables = (machines.behaviour, machines.parameter, machines.num_transitions,
-              machines.condition, machines.p, machines.w, machines.target)
+    tables = MachineTables(machines.behaviour, machines.parameter, machines.num_transitions,
+                           machines.condition, machines.p, machines.w, machines.target)
     shape = (len(episodes),)
-    return KindKernel(episodes, MACHINE_STREAMS, tables, lambda num_robots: (
+    return KindKernel(episodes, MACHINE_STREAMS, tables, lambda num_robots: MachineState(
         np.zeros((*shape, num_robots), dtype=np.int64),
         np.ones((*shape, num_robots), dtype=np.bool_),
         *_behaviour_state((*shape, num_robots))), step_state_machines)
@@ -103,7 +116,7 @@ def _machine_kernel(episodes: IntArray, executor: StateMachineExecutor) -> KindK
 
 def _network_kernel(episodes: IntArray, executor: NetworkExecutor) -> KindKernel:
     networks = executor.compiled
-    tables = (networks.input_weights, networks.biases, projection_units())
+    tables = NetworkTables(networks.input_weights, networks.biases, projection_units())
     return KindKernel(episodes, (), tables, lambda num_robots: (), step_networks)
 
 
@@ -140,7 +153,7 @@ class CompiledController:
         self._kernels, self._profile = tuple(kernels), profile
         self._shape = (num_episodes, checked_num_robots(num_robots))
         self._units = label_units()
-        self._episode: tuple[IntArray, tuple[NDArray, NDArray], list] | None = None
+        self._episode: tuple[IntArray, InputHistories, list] | None = None
 
     @property
     def num_episodes(self) -> int:

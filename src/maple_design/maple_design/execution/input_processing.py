@@ -2,14 +2,15 @@
 
 `robot_inputs` equals `process_readings` for one robot, bit for bit: the vector sums and the
 message buffer add in `numpy_order_sum`'s order (`jit.ordered_sum`), the counts are exact.
-The state it keeps is the same as `InputState`'s, robot-major: (B, N, 2, 5) ground counts
-and the (B, N, 2, 11) message buffer, oldest first, updated in place. Robots are read and
-written by index, never through array views (a view per robot costs more than its sums).
+The state it keeps is the same as `InputState`'s, robot-major (`InputHistories`), updated in
+place. Robots are read and written by index, never through array views (a view per robot
+costs more than its sums).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,9 +43,39 @@ from maple_design.execution.modules import (
 )
 
 FloatArray = NDArray[np.float64]
-ReadingArrays = tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_], FloatArray,
-                      FloatArray]
-"""The fields of `SensorReadings`, in `READINGS_FIELDS` order, as the kernels take them."""
+
+
+class ReadingArrays(NamedTuple):
+    """One step's `SensorReadings` of a batch, as the kernels take them (numba reads fields).
+
+    Attributes:
+        proximity: (B, N, 8) proximity readings.
+        light: (B, N, 8) light readings.
+        ground: (B, N, 3) ground readings.
+        rab_received: (B, N, S) bool, a message from sender j this step.
+        rab_range_cm: (B, N, S) its range, cm.
+        rab_bearing_rad: (B, N, S) its bearing, rad.
+    """
+
+    proximity: FloatArray
+    light: FloatArray
+    ground: FloatArray
+    rab_received: NDArray[np.bool_]
+    rab_range_cm: FloatArray
+    rab_bearing_rad: FloatArray
+
+
+class InputHistories(NamedTuple):
+    """The buffers input processing keeps per robot, robot-major, updated in place.
+
+    Attributes:
+        ground: (B, N, 2, 5) ground counts, black then white, oldest first.
+        messages: (B, N, 2, 11) message buffer, forward then leftward attraction, oldest
+            first.
+    """
+
+    ground: FloatArray
+    messages: FloatArray
 
 
 def label_units() -> FloatArray:
@@ -54,24 +85,20 @@ def label_units() -> FloatArray:
 
 def reading_arrays(readings: SensorReadings) -> ReadingArrays:
     """Return the arrays of one step's readings, as the kernels take them."""
-    return (readings.proximity, readings.light, readings.ground, readings.rab_received,
-            readings.rab_range_cm, readings.rab_bearing_rad)
+    return ReadingArrays(readings.proximity, readings.light, readings.ground,
+                         readings.rab_received, readings.rab_range_cm, readings.rab_bearing_rad)
 
 
-def initial_histories(num_episodes: int, num_robots: int) -> tuple[FloatArray, FloatArray]:
-    """Return the (B, N, 2, 5) ground counts and (B, N, 2, 11) message buffer of new robots.
-
-    Component-major (black then white counts; forward then leftward attraction), each
-    buffer oldest first.
-    """
-    return (np.zeros((num_episodes, num_robots, 2, GROUND_HISTORY_STEPS)),
-            np.zeros((num_episodes, num_robots, 2, RAB_BUFFER_STEPS)))
+def initial_histories(num_episodes: int, num_robots: int) -> InputHistories:
+    """Return the (empty) input buffers of new robots: (B, N, 2, 5) and (B, N, 2, 11) zeros."""
+    return InputHistories(np.zeros((num_episodes, num_robots, 2, GROUND_HISTORY_STEPS)),
+                          np.zeros((num_episodes, num_robots, 2, RAB_BUFFER_STEPS)))
 
 
 @compiled
 def input_scratch(readings: ReadingArrays) -> tuple[FloatArray, FloatArray]:
     """Return the scratch `robot_inputs` writes: (2 max(8, S),) terms and (8,) inputs."""
-    return (np.empty(2 * max(NUM_PROXIMITY, readings[3].shape[2])),
+    return (np.empty(2 * max(NUM_PROXIMITY, readings.rab_received.shape[2])),
             np.empty(NUM_MODULE_INPUTS))
 
 
@@ -120,7 +147,8 @@ def _messages(readings: ReadingArrays, b: int, i: int, robot_id: int, history: F
     As `input_processing.step_messages`: a message of its own id, or with bearing exactly 0,
     is dropped; the others add (1 / (1 + range_cm), bearing) in sender order.
     """
-    received, range_cm, bearing = readings[3], readings[4], readings[5]
+    received, range_cm, bearing = (readings.rab_received, readings.rab_range_cm,
+                                   readings.rab_bearing_rad)
     senders, second = received.shape[2], terms.size // 2
     count = 0.0
     for j in range(senders):
@@ -159,7 +187,7 @@ def robot_inputs(readings: ReadingArrays, robot_id: int, b: int, i: int,
         terms: `input_scratch`'s terms.
         inputs: (8,) out, the robot's module inputs (`modules.*_INPUT`).
     """
-    proximity, light, ground = readings[0], readings[1], readings[2]
+    proximity, light, ground = readings.proximity, readings.light, readings.ground
     length, angle = _polar(*_vector_sum(proximity, b, i, units, terms))
     inputs[PROXIMITY_VALUE_INPUT] = PROXIMITY_MAX_VALUE if length > PROXIMITY_MAX_VALUE \
         else length

@@ -3,7 +3,8 @@
 Each function equals its batched twin (`conditions.condition_probability`,
 `behaviours.run_behaviours_by_code`) element for element, bit for bit: the same float64
 expressions in the same order. A robot's module inputs are one row of the (B, N, 8) array
-`input_processing` writes, indexed by the `*_INPUT` constants.
+`input_processing` writes, indexed by the `*_INPUT` constants (named after `ModuleInputs`'
+fields).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from maple_controller.input_processing import MODULE_INPUT_FIELDS
 from maple_controller.modules.behaviours import (
     ATTRACTION_OBSTACLE_GAIN,
     EXPLORATION_SPEED_M_S,
@@ -34,10 +36,17 @@ from maple_design.execution.jit import compiled, uniform_from_step_key
 
 FloatArray = NDArray[np.float64]
 
-(PROXIMITY_VALUE_INPUT, PROXIMITY_ANGLE_INPUT, LIGHT_VALUE_INPUT, LIGHT_ANGLE_INPUT,
- FLOOR_INPUT, NEIGHBOUR_COUNT_INPUT, ATTRACTION_X_INPUT, ATTRACTION_Y_INPUT) = range(8)
-NUM_MODULE_INPUTS = 8
-"""A robot's module inputs, in `ModuleInputs`' field order (the count as float64: exact)."""
+PROXIMITY_VALUE_INPUT = MODULE_INPUT_FIELDS.index('proximity_value')
+PROXIMITY_ANGLE_INPUT = MODULE_INPUT_FIELDS.index('proximity_angle_rad')
+LIGHT_VALUE_INPUT = MODULE_INPUT_FIELDS.index('light_value')
+LIGHT_ANGLE_INPUT = MODULE_INPUT_FIELDS.index('light_angle_rad')
+FLOOR_INPUT = MODULE_INPUT_FIELDS.index('floor')
+NEIGHBOUR_COUNT_INPUT = MODULE_INPUT_FIELDS.index('neighbour_count')
+ATTRACTION_X_INPUT = MODULE_INPUT_FIELDS.index('attraction_x')
+ATTRACTION_Y_INPUT = MODULE_INPUT_FIELDS.index('attraction_y')
+NUM_MODULE_INPUTS = len(MODULE_INPUT_FIELDS)
+"""A robot's module inputs: one float64 per `ModuleInputs` field, at that field's index (the
+neighbour count as float64: exact). The kernels read them by these names, never by number."""
 
 _EXPLORATION, _STOP, _PHOTOTAXIS, _ANTI_PHOTOTAXIS, _ATTRACTION, _REPULSION = (
     int(behaviour) for behaviour in Behaviour)

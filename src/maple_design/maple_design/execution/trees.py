@@ -11,6 +11,8 @@ explicit stack, as the scalar recursive tick of `tests/oracles` does.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -19,6 +21,7 @@ from maple_controller.software.behaviour_tree import NodeStatus, NodeType
 from maple_design.execution.input_processing import (
     FloatArray,
     input_scratch,
+    InputHistories,
     ReadingArrays,
     robot_inputs,
 )
@@ -32,6 +35,68 @@ _SUCCESS, _FAILURE, _RUNNING = (int(status) for status in NodeStatus)
 _NOT_YET = -1  # no child has returned to the node on top of the stack
 (_SELECTOR, _SELECTOR_STAR, _SEQUENCE, _SEQUENCE_STAR, _NEGATION, _ACTION,
  _CONDITION) = (int(kind) for kind in NodeType)
+
+
+class MapleTreeTables(NamedTuple):
+    """The tables of `CompiledMapleTrees` that Maple's short tick reads, K episodes.
+
+    Attributes:
+        num_branches: (K,) the root's branches.
+        condition: (K, W) each branch's condition code.
+        condition_node: (K, W) that condition's node index (its draw).
+        p: (K, W) the condition's parameter p.
+        w: (K, W) the condition's parameter w.
+        behaviour: (K, W + 1) each branch's behaviour code (the sink's last).
+        parameter: (K, W + 1) that behaviour's parameter.
+    """
+
+    num_branches: IntArray
+    condition: IntArray
+    condition_node: IntArray
+    p: FloatArray
+    w: FloatArray
+    behaviour: IntArray
+    parameter: FloatArray
+
+
+class TreeTables(NamedTuple):
+    """The tables of `CompiledTrees` that the general tick reads, K episodes of M + 1 nodes.
+
+    Attributes:
+        node_type: (K, M + 1) each node's `NodeType` code.
+        module: (K, M + 1) a leaf's module code (`NO_MODULE` elsewhere).
+        parameter: (K, M + 1) an action's behaviour parameter.
+        p: (K, M + 1) a condition's parameter p.
+        w: (K, M + 1) a condition's parameter w.
+        success_probability: (K, M + 1) an action's success probability (variant SP).
+        children: (K, M + 1, C) each node's children (`child_tables`).
+        num_children: (K, M + 1) their count (`child_tables`).
+    """
+
+    node_type: IntArray
+    module: IntArray
+    parameter: FloatArray
+    p: FloatArray
+    w: FloatArray
+    success_probability: FloatArray
+    children: IntArray
+    num_children: IntArray
+
+
+class TreeState(NamedTuple):
+    """What a tree tick keeps between steps, per robot, updated in place.
+
+    Attributes:
+        memory: the child a memory node resumes from: (K, N) for Maple's root, (K, M + 1, N)
+            per node for the general tick.
+        turn_steps_left: each action's exploration turn steps left: (K, W + 1, N) per
+            branch for Maple's tick, (K, M + 1, N) per node for the general one.
+        turn_left: as `turn_steps_left`, bool, each action's turn direction.
+    """
+
+    memory: IntArray
+    turn_steps_left: IntArray
+    turn_left: BoolArray
 
 
 def child_tables(trees: CompiledTrees) -> tuple[IntArray, IntArray]:
@@ -52,12 +117,14 @@ def child_tables(trees: CompiledTrees) -> tuple[IntArray, IntArray]:
 
 
 @inlined
-def _maple_robot(k: int, i: int, tables: tuple, state: tuple, inputs: FloatArray,
+def _maple_robot(k: int, i: int, tables: MapleTreeTables, state: TreeState, inputs: FloatArray,
                  profile: ProfileValues, condition_key: np.uint64, turn_key: np.uint64
                  ) -> tuple[float, float]:
     """Tick robot i of episode k's Maple tree; return its wheels (`_maple_tick`)."""
-    num_branches, condition, condition_node, p, w, behaviour, parameter = tables
-    memory, turn_steps_left, turn_left = state
+    num_branches, condition, condition_node = (tables.num_branches, tables.condition,
+                                               tables.condition_node)
+    p, w, behaviour, parameter = tables.p, tables.w, tables.behaviour, tables.parameter
+    memory, turn_steps_left, turn_left = state.memory, state.turn_steps_left, state.turn_left
     driver = condition.shape[1]  # the sink: the root succeeds
     for branch in range(memory[k, i], num_branches[k]):
         if not fires(condition[k, branch], inputs, p[k, branch], w[k, branch], profile,
@@ -74,9 +141,9 @@ def _maple_robot(k: int, i: int, tables: tuple, state: tuple, inputs: FloatArray
 
 @compiled
 def step_maple_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: IntArray,
-                     histories: tuple[FloatArray, FloatArray], units: FloatArray,
+                     histories: InputHistories, units: FloatArray,
                      profile: ProfileValues, keys: NDArray[np.uint64], step: np.uint64,
-                     tables: tuple, state: tuple, wheels: FloatArray) -> None:
+                     tables: MapleTreeTables, state: TreeState, wheels: FloatArray) -> None:
     """Run one step of Maple's short tick for the K episodes of a batch that run Maple trees.
 
     Args:
@@ -88,34 +155,35 @@ def step_maple_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: Int
         profile: the module profile.
         keys: (2, K, N) uint64 `EpisodeKeys` on `MAPLE_TREE_STREAMS`.
         step: the control step.
-        tables: (num_branches, condition, condition_node, p, w, behaviour, parameter) of
-            `CompiledMapleTrees`.
-        state: (memory (K, N), turn_steps_left (K, W + 1, N), turn_left (K, W + 1, N)),
-            updated in place.
+        tables: the `MapleTreeTables` of these episodes.
+        state: their `TreeState` (memory (K, N), the behaviour state (K, W + 1, N)), updated
+            in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """
     terms, inputs = input_scratch(readings)
     for k in range(episodes.size):
         b = episodes[k]
         for i in range(robot_ids.shape[1]):
-            robot_inputs(readings, robot_ids[b, i], b, i, histories[0], histories[1], units,
-                         terms, inputs)
+            robot_inputs(readings, robot_ids[b, i], b, i, histories.ground, histories.messages,
+                         units, terms, inputs)
             wheels[b, i, 0], wheels[b, i, 1] = _maple_robot(
                 k, i, tables, state, inputs, profile, step_key(keys[0, k, i], step),
                 step_key(keys[1, k, i], step))
 
 
 @compiled
-def _tick_leaf(k: int, i: int, node: int, tables: tuple, state: tuple, inputs: FloatArray,
-               profile: ProfileValues, step_keys: tuple) -> tuple[int, float, float]:
+def _tick_leaf(k: int, i: int, node: int, tables: TreeTables, state: TreeState,
+               inputs: FloatArray, profile: ProfileValues, step_keys: tuple
+               ) -> tuple[int, float, float]:
     """Tick a leaf; return its status and, for an action, its behaviour's wheels."""
-    node_type, module, parameter, p, w, success_probability = tables[:6]
+    node_type, module, parameter = tables.node_type, tables.module, tables.parameter
+    p, w, success_probability = tables.p, tables.w, tables.success_probability
     condition_key, success_key, turn_key = step_keys
     if node_type[k, node] == _CONDITION:
         fired = fires(module[k, node], inputs, p[k, node], w[k, node], profile, condition_key,
                       node)
         return (_SUCCESS if fired else _FAILURE), 0.0, 0.0
-    memory, turn_steps_left, turn_left = state
+    turn_steps_left, turn_left = state.turn_steps_left, state.turn_left
     rho = success_probability[k, node]
     succeeded = rho > 0.0 and uniform_from_step_key(success_key, np.uint64(node)) < rho
     left, right, steps_left, new_turn_left = run_behaviour(
@@ -149,7 +217,7 @@ def _finish_control(kind: int, returned: int, slot: int, count: int) -> tuple[in
 
 
 @compiled
-def _tick_tree(k: int, i: int, tables: tuple, state: tuple, inputs: FloatArray,
+def _tick_tree(k: int, i: int, tables: TreeTables, state: TreeState, inputs: FloatArray,
                profile: ProfileValues, step_keys: tuple, stack: IntArray
                ) -> tuple[float, float]:
     """Tick robot i of episode k's tree depth first; return the driver's wheels (0 if none).
@@ -157,8 +225,8 @@ def _tick_tree(k: int, i: int, tables: tuple, state: tuple, inputs: FloatArray,
     `stack` is (2, M + 1) scratch: the nodes being ticked, root first, and the child slot
     each one is at.
     """
-    node_type, children, num_children = tables[0], tables[6], tables[7]
-    memory = state[0]
+    node_type, children, num_children = tables.node_type, tables.children, tables.num_children
+    memory = state.memory
     left, right, top, returned = 0.0, 0.0, 0, _NOT_YET
     stack[0, 0], stack[1, 0] = 0, memory[k, 0, i] if _remembers(node_type[k, 0]) else 0
     while True:
@@ -191,9 +259,9 @@ def _tick_tree(k: int, i: int, tables: tuple, state: tuple, inputs: FloatArray,
 
 @compiled
 def step_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: IntArray,
-               histories: tuple[FloatArray, FloatArray], units: FloatArray,
+               histories: InputHistories, units: FloatArray,
                profile: ProfileValues, keys: NDArray[np.uint64], step: np.uint64,
-               tables: tuple, state: tuple, wheels: FloatArray) -> None:
+               tables: TreeTables, state: TreeState, wheels: FloatArray) -> None:
     """Run one step of the general tick for the K episodes of a batch that run these trees.
 
     Args:
@@ -205,18 +273,17 @@ def step_trees(readings: ReadingArrays, robot_ids: IntArray, episodes: IntArray,
         profile: the module profile.
         keys: (3, K, N) uint64 `EpisodeKeys` on `TREE_STREAMS`.
         step: the control step.
-        tables: (node_type, module, parameter, p, w, success_probability) of
-            `CompiledTrees`, then `child_tables`' (children, num_children).
-        state: (memory, turn_steps_left, turn_left), each (K, M + 1, N), updated in place.
+        tables: the `TreeTables` of these episodes.
+        state: their `TreeState`, each array (K, M + 1, N), updated in place.
         wheels: (B, N, 2) out, the wheel speeds of these episodes' robots, m/s.
     """
     terms, inputs = input_scratch(readings)
-    stack = np.empty((2, tables[0].shape[1]), dtype=np.int64)
+    stack = np.empty((2, tables.node_type.shape[1]), dtype=np.int64)
     for k in range(episodes.size):
         b = episodes[k]
         for i in range(robot_ids.shape[1]):
-            robot_inputs(readings, robot_ids[b, i], b, i, histories[0], histories[1], units,
-                         terms, inputs)
+            robot_inputs(readings, robot_ids[b, i], b, i, histories.ground, histories.messages,
+                         units, terms, inputs)
             step_keys = (step_key(keys[0, k, i], step), step_key(keys[1, k, i], step),
                          step_key(keys[2, k, i], step))
             wheels[b, i, 0], wheels[b, i, 1] = _tick_tree(k, i, tables, state, inputs, profile,

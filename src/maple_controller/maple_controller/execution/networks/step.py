@@ -33,7 +33,14 @@ from maple_controller.input_processing import ModuleInputs
 from maple_controller.modules.catalogue import ModuleProfile
 from maple_controller.randomness import StepDraws, Stream
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S, SensorReadings
-from maple_controller.software.neural_network import NUM_INPUTS
+from maple_controller.software.neural_network import (
+    FIRST_GROUND_INPUT,
+    FIRST_LIGHT_INPUT,
+    FIRST_PROJECTION_INPUT,
+    FIRST_PROXIMITY_INPUT,
+    NEIGHBOUR_COUNT_INPUT,
+    NUM_INPUTS,
+)
 from maple_controller.validation import FloatArray
 
 PROJECTION_ANGLES_RAD: tuple[float, ...] = tuple(math.pi * (2 * k + 1) / 4 for k in range(4))
@@ -67,11 +74,12 @@ def network_inputs(readings: SensorReadings, inputs: ModuleInputs) -> FloatArray
     """
     batch = np.shape(inputs.attraction_x)
     network_input = np.empty((NUM_INPUTS, *batch))
-    for start, raw in ((0, readings.proximity), (8, readings.light), (16, readings.ground)):
+    for start, raw in ((FIRST_PROXIMITY_INPUT, readings.proximity),
+                       (FIRST_LIGHT_INPUT, readings.light), (FIRST_GROUND_INPUT, readings.ground)):
         network_input[start:start + raw.shape[-1]] = raw.transpose(2, 0, 1)
-    network_input[19] = squashed_neighbour_count(inputs.neighbour_count)
+    network_input[NEIGHBOUR_COUNT_INPUT] = squashed_neighbour_count(inputs.neighbour_count)
     np.maximum(0.0, inputs.attraction_x * _PROJECTION_COS + inputs.attraction_y * _PROJECTION_SIN,
-               out=network_input[20:])
+               out=network_input[FIRST_PROJECTION_INPUT:])
     return network_input
 
 
