@@ -7,7 +7,7 @@ import threading
 import pytest
 
 from maple_design.episodes.batch_runner import run_batch
-from maple_design.episodes.shared_pool import PoolStopped, SharedPool
+from maple_design.episodes.shared_pool import PoolStoppedError, SharedPool
 from maple_design.episodes.spec import EpisodeSpec
 from maple_design.studies.plans import Scale, SIMULATION, study_plan
 from maple_design.studies.units import mission_file
@@ -51,5 +51,5 @@ def test_threads_sharing_a_pool_get_what_each_would_get_alone(mission):
 def test_a_stopped_pool_fails_every_call_instead_of_hanging(mission):
     with SharedPool(1, batch_size=2) as pool:
         pool.stop()
-        with pool.client(), pytest.raises(PoolStopped):
+        with pool.client(), pytest.raises(PoolStoppedError):
             pool.run(specs_of(mission, 0, 2))

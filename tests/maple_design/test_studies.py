@@ -8,8 +8,8 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-import signal
 import shutil
+import signal
 import sqlite3
 import subprocess
 import time
@@ -23,21 +23,27 @@ from maple_design.design.design_run import check_design_budget
 from maple_design.design.journal import Journal
 from maple_design.methods.methods import method_by_name
 from maple_design.race.budget import BudgetError
-from maple_design.studies.claims import DUMMY, paper_claims
+from maple_design.studies.claims import DUMMY, paper_claims, Side
 from maple_design.studies.figures import DUMMY_LINE_ID, study_figure
 from maple_design.studies.plans import (
-    PAPER_STUDY2_BUDGETS,
     budget_fit,
+    PAPER_STUDY2_BUDGETS,
     PSEUDO_REALITY,
     Scale,
     SIMULATION,
     study_plan,
 )
+from maple_design.studies.records import journal_digest
 from maple_design.studies.report import study_report
 from maple_design.studies.results import side_of, StudyResults
-from maple_design.studies.records import journal_digest
 from maple_design.studies.statistics import Outcome, rank_sum_test
-from maple_design.studies.units import study_units, unit_config, unit_folder, UnitKey
+from maple_design.studies.units import (
+    campaign_units,
+    study_units,
+    unit_config,
+    unit_folder,
+    UnitKey,
+)
 from support.process_tree import alive
 from support.repository import WORKSPACE
 from support.ros_processes import ros_environment
@@ -123,7 +129,7 @@ def test_no_iteration_count_fits_a_budget_too_small_and_the_plan_says_why():
 
 def test_studies_share_their_common_units_once():
     plans = [study_plan(k, Scale.REFERENCE) for k in (1, 2, 3)]
-    units = study.merged_units(plans)
+    units = campaign_units(plans)
     assert len(units) == len({unit.key for unit in units}) == 122
     assert [unit.key.method for unit in units[:2]] == ['dummy', 'dummy']
     seeds = [unit.key.seed for unit in units[2:]]
@@ -188,7 +194,36 @@ def test_the_report_tables_every_claim_of_the_missions_run():
     report = study_report(results)
     claims = paper_claims(3)
     assert report.count('| Study 3, ') == len(claims)
-    assert f'of {len(claims)} tested comparisons agree' in report
+    assert f'of {len(claims)} tested comparisons reproduce' in report
+
+
+def reference_study2_results(drop: Side | None = None) -> StudyResults:
+    """Study 2 at the reference scale with fixed boxes: Chocolate 1k better than Maple 1k."""
+    plan = study_plan(2, Scale.REFERENCE)
+    boxes = {}
+    for design in (*plan.dummies, *plan.designs):
+        side = side_of(design, SIMULATION)
+        high = side.method == 'chocolate' and side.paper_budget == 1000
+        boxes[side] = tuple(np.linspace(0.6, 0.7, 5) if high else np.linspace(0.1, 0.5, 5))
+    boxes.pop(drop, None)
+    return StudyResults(plan, tuple(boxes.items()), ())
+
+
+def test_a_claim_not_reproduced_says_what_the_reference_pipeline_gives_there():
+    report = study_report(reference_study2_results())
+    row = next(line for line in report.splitlines()
+               if line.startswith('| aggregation | maple 1k | chocolate 1k |'))
+    assert '| better | worse |' in row and '**not reproduced (irace 3.5 with ARGoS3' in row
+    assert 'Chocolate at a median of 0.50 and Maple at 0.40' in row
+
+
+def test_an_untested_claim_says_whether_the_scale_or_the_records_lack_its_box():
+    report = study_report(reference_study2_results(drop=Side('maple', 'aggregation', 10000)))
+    lines = report.splitlines()
+    scale = next(line for line in lines if line.startswith('| aggregation | maple 50k |'))
+    assert 'not testable at this scale: maple 50k is not run' in scale
+    missing = next(line for line in lines if line.startswith('| aggregation | maple 10k |'))
+    assert 'not testable yet: maple 10k has no recorded design' in missing
 
 
 # --- end to end, tiny scale -------------------------------------------------------------------
@@ -260,7 +295,8 @@ def test_a_tiny_study_reports_from_its_records_what_its_journals_hold(campaign, 
         assert comparison['p_value'] == rank_sum_test(a, b).p_value
         assert comparison['ours'] == rank_sum_test(a, b).outcome.value
     report = (folder / 'report.md').read_text()
-    assert report.count(f'| {MISSION} | ') == len(boxes) + len(document['comparisons'])
+    assert report.count(f'| {MISSION} | ') == len(boxes) + len(document['comparisons']) + len(
+        document['not_tested'])
     figures = {path.suffix: path for path in folder.glob('study*-fig*.*')}
     assert figures['.png'].read_bytes()[:4] == b'\x89PNG'
     assert DUMMY_LINE_ID in figures['.svg'].read_text()
@@ -273,7 +309,7 @@ def test_a_tiny_study_reports_from_its_records_what_its_journals_hold(campaign, 
 def test_the_status_counts_every_unit_of_the_studies_once(campaign):
     status = run_command(study_command([1, 2, 3], campaign / 'records', campaign / 'work',
                                        '--status')).stdout
-    units = study.merged_units([study_plan(k, Scale.TINY, (MISSION,)) for k in (1, 2, 3)])
+    units = campaign_units([study_plan(k, Scale.TINY, (MISSION,)) for k in (1, 2, 3)])
     assert f'together: {len(units)} of {len(units)} units recorded' in status
     assert 'runs: ' in status and ', 0 left' in status
 

@@ -6,7 +6,8 @@ import dataclasses
 import json
 from pathlib import Path
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import pytest
 
 from maple_design.cli import study
@@ -24,7 +25,8 @@ from maple_design.studies.records import (
 from maple_design.studies.units import UnitKey
 from maple_design.studies.verification import differences, pick_units
 
-names = st.text(st.characters(min_codepoint=32, max_codepoint=0x2FFF, blacklist_categories=("Cs",)), min_size=1, max_size=20)
+names = st.text(st.characters(min_codepoint=32, max_codepoint=0x2FFF,
+                               blacklist_categories=('Cs',)), min_size=1, max_size=20)
 finite = st.floats(allow_nan=False, allow_infinity=False)
 
 
@@ -44,7 +46,10 @@ def records(draw) -> UnitRecord:
                       draw(st.integers(0, 10**7)), draw(finite), draw(finite), draw(names))
 
 
-def sample_record(key: UnitKey = UnitKey('maple', 'aggregation', 5, 1)) -> UnitRecord:
+SAMPLE_KEY = UnitKey('maple', 'aggregation', 5, 1)
+
+
+def sample_record(key: UnitKey = SAMPLE_KEY) -> UnitRecord:
     return UnitRecord(key, None, {'method': key.method}, 'abc', '--bt-config', 5, 0.5,
                       {'simulation': Assessment((2**31,), (0.25,))}, '0' * 64, 6, 1.0, 2.0,
                       'machine')
@@ -119,8 +124,8 @@ def test_the_journal_digest_ignores_order_and_timing_but_not_scores(tmp_path):
 
 
 def test_verification_picks_spread_over_the_methods_and_repeat_with_the_seed():
-    keys = [UnitKey(method, 'foraging', 5000, seed) for method in ('maple', 'chocolate', 'evostick')
-            for seed in range(1, 6)]
+    keys = [UnitKey(method, 'foraging', 5000, seed)
+            for method in ('maple', 'chocolate', 'evostick') for seed in range(1, 6)]
     picked = pick_units(keys, 3, seed=1)
     assert sorted(key.method for key in picked) == ['chocolate', 'evostick', 'maple']
     assert picked == pick_units(reversed(keys), 3, seed=1)

@@ -42,9 +42,9 @@ from maple_design.cli.arguments import (
     ArgumentParser,
     check_count,
     CountError,
-    terminate_as_interrupt,
     MAX_BATCH_SIZE,
     MAX_JOBS,
+    terminate_as_interrupt,
 )
 from maple_design.cli.progress import ProgressBar
 from maple_design.design.design_run import (

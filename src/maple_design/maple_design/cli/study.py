@@ -28,12 +28,12 @@ from maple_controller.allocator import keep_freed_memory
 from maple_controller.user_input import excerpt
 from maple_design.cli import race
 from maple_design.cli.arguments import ArgumentParser, check_count, terminate_as_interrupt
+from maple_design.design.design_run import default_lookahead
 from maple_design.design.run_folder import DESIGN_SUBSTEPS
 from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
 from maple_design.episodes.shared_pool import SharedPool
 from maple_design.episodes.spec import EpisodeSpec
-from maple_design.design.design_run import default_lookahead
-from maple_design.studies.campaign import Campaign, Limits, UnitContext, UnitFailed
+from maple_design.studies.campaign import Campaign, Limits, UnitContext, UnitError
 from maple_design.studies.plans import (
     MISSIONS,
     parse_scale,
@@ -53,17 +53,23 @@ from maple_design.studies.records import (
 )
 from maple_design.studies.report import write_study_outputs
 from maple_design.studies.results import collect_results
-from maple_design.studies.units import DesignUnit, mission_file, study_units, UnitKey
+from maple_design.studies.units import (
+    campaign_units,
+    DesignUnit,
+    mission_file,
+    study_units,
+    UnitKey,
+)
 from maple_design.studies.verification import (
     append_check,
     Check,
     differences,
     pick_units,
     read_checks,
-    VerificationFailed,
+    VerificationError,
 )
 
-USER_ERRORS = (*race.USER_ERRORS, PlanError, RecordError, UnitFailed)
+USER_ERRORS = (*race.USER_ERRORS, PlanError, RecordError, UnitError)
 THROUGHPUT_SOFTWARE = '--fsm-config --nstates 1 --s0 0 --rwm0 50'
 """Exploration only: what the throughput is measured with (a typical episode's cost)."""
 THROUGHPUT_EPISODES_PER_JOB = 8
@@ -94,7 +100,7 @@ def parser() -> argparse.ArgumentParser:
                           'docs/results/designs/ of this repository at the reference scale, '
                           'studies/<scale>/records/ otherwise)')
     commands.add_argument('--work', type=Path,
-                          help='run folders and journals (default studies/<scale>/work/)')
+                          help='run folders and journals (default studies/<scale>/work)')
     commands.add_argument('--out', type=Path, help='where --report writes (default: '
                           'docs/results/study<k>/ at the reference scale, '
                           'studies/<scale>/study<k>/ otherwise)')
@@ -197,19 +203,8 @@ def study_records(plans: Sequence[StudyPlan], records: Path
     Raises:
         PlanError: if two studies plan one unit with different assessments.
     """
-    units = merged_units(plans)
+    units = campaign_units(plans)
     return units, read_records(records, [unit.key for unit in units])
-
-
-def merged_units(plans: Sequence[StudyPlan]) -> list[DesignUnit]:
-    """Return the units of every plan, each once: dummies first, then seed by seed."""
-    merged: dict[UnitKey, DesignUnit] = {}
-    listed = [unit for plan in plans for unit in study_units(plan)]
-    for unit in sorted(listed, key=lambda u: (u.key.method != 'dummy', u.key.seed,
-                                               listed.index(u))):
-        if merged.setdefault(unit.key, unit) != unit:
-            raise PlanError(f'unit {unit.key.name} is planned with different assessments')
-    return list(merged.values())
 
 
 def status_lines(label: str, units: Sequence[DesignUnit],
@@ -260,7 +255,7 @@ def plan_lines(plan: StudyPlan) -> list[str]:
             f'{len(plan.dummies)} dummies at {plan.settings.dummy_budget} runs; every best '
             f'assessed on {plan.settings.assessment_runs} fresh seeds per environment; '
             f'{len(units)} units, {sum(unit.runs for unit in units)} simulation runs',
-            *(f'  {method} at {budget} runs: {iterations} race iterations (irace\'s '
+            *(f"  {method} at {budget} runs: {iterations} race iterations (irace's "
               'nbIterations; its default does not fit the budget)'
               for method, budget, iterations in fewer),
             *(f'  not run: {method} at {budget} runs: {reason}'
@@ -269,7 +264,7 @@ def plan_lines(plan: StudyPlan) -> list[str]:
 
 def dry_run(args: argparse.Namespace, plans: Sequence[StudyPlan]) -> str:
     """Print the plans' sizes and their expected run time on this machine."""
-    units = merged_units(plans)
+    units = campaign_units(plans)
     runs = sum(unit.runs for unit in units)
     with tempfile.TemporaryDirectory() as scratch, SharedPool(args.jobs, args.batch_size) as pool:
         rate = measured_throughput(plans[0], pool, Path(scratch))
@@ -332,8 +327,8 @@ def verify(args: argparse.Namespace, plans: Sequence[StudyPlan], records: Path,
     append_check(records.parent / VERIFICATION_FILE,
                  Check(commit, tuple(key.name for key in picked), tuple(mismatched)))
     if mismatched:
-        raise VerificationFailed('re-run on this commit, these units differ from their records '
-                                 '(do not combine their records with this commit\'s): ' +
+        raise VerificationError('re-run on this commit, these units differ from their records '
+                                 "(do not combine their records with this commit's): " +
                                  '; '.join(f'{name} ({", ".join(fields)})'
                                            for name, fields in mismatched.items()))
     return f'verified {len(picked)} unit(s) on {commit}: all match their records'
@@ -385,7 +380,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with terminate_as_interrupt():
             print(run(args))
-    except VerificationFailed as error:
+    except VerificationError as error:
         print(f'study: {error}', file=sys.stderr)
         return 1
     except USER_ERRORS as error:

@@ -33,7 +33,7 @@ PARTIAL_BATCH_WAIT_S = 0.05
 """How long a free worker waits for a partial batch to fill while some race is still busy."""
 
 
-class PoolStopped(RuntimeError):
+class PoolStoppedError(RuntimeError):
     """The shared pool was stopped: the call's episodes were not all run."""
 
 
@@ -105,7 +105,7 @@ class SharedPool:
         `batch_size` is the pool's own (episodes of several calls share a batch).
 
         Raises:
-            PoolStopped: if the pool is stopped before every episode ran.
+            PoolStoppedError: if the pool is stopped before every episode ran.
             ValueError: for `record_dir` (a shared pool does not record).
         """
         if record_dir is not None:
@@ -115,7 +115,7 @@ class SharedPool:
         call = _Call(specs, [None] * len(specs), len(specs))
         with self._lock:
             if self._stopped:
-                raise PoolStopped('the shared pool was stopped')
+                raise PoolStoppedError('the shared pool was stopped')
             if not self._queue:
                 self._oldest = time.monotonic()
             self._queue.extend((call, index) for index in range(len(specs)))
@@ -173,7 +173,7 @@ class SharedPool:
         with self._lock:
             self._busy -= 1
             if future.cancelled() or error is not None:
-                failure = error or PoolStopped('the shared pool was stopped')
+                failure = error or PoolStoppedError('the shared pool was stopped')
                 for call, _ in batch:
                     self._fail(call, failure)
             else:
@@ -199,11 +199,11 @@ class SharedPool:
         call.done.set()
 
     def stop(self) -> None:
-        """Fail every waiting call with `PoolStopped` and refuse new ones (workers stay)."""
+        """Fail every waiting call with `PoolStoppedError` and refuse new ones (workers stay)."""
         with self._lock:
             self._stopped = True
             for call, _ in list(self._queue):
-                self._fail(call, PoolStopped('the shared pool was stopped'))
+                self._fail(call, PoolStoppedError('the shared pool was stopped'))
             self._lock.notify_all()
 
     def close(self, now: bool = False) -> None:

@@ -20,8 +20,8 @@ from maple_controller.software.automode_string import format_software
 from maple_design.design.design_run import (
     DesignOutcome,
     DesignRun,
-    POST_EVALUATION_CANDIDATE,
     post_evaluate,
+    POST_EVALUATION_CANDIDATE,
     post_evaluation_tasks,
 )
 from maple_design.design.evaluation import EpisodeSetup, Evaluee, JournaledEvaluator
@@ -33,7 +33,7 @@ from maple_design.design.run_folder import (
     RunConfig,
     RunFolderError,
 )
-from maple_design.episodes.shared_pool import PoolStopped, SharedPool
+from maple_design.episodes.shared_pool import PoolStoppedError, SharedPool
 from maple_design.studies.plans import SIMULATION, StudyPlan
 from maple_design.studies.records import Assessment, journal_digest, UnitRecord, write_record
 from maple_design.studies.units import DesignUnit, PROFILE, unit_config, unit_folder, UnitKey
@@ -49,7 +49,7 @@ OutputWriter = Callable[[Path, RunConfig, DesignOutcome, list[float]], None]
 Announce = Callable[[str], None]
 
 
-class UnitFailed(ValueError):
+class UnitError(ValueError):
     """A unit that cannot be designed (a bad journal or run folder, ...); names the unit."""
 
 
@@ -104,7 +104,7 @@ def design_unit(context: UnitContext, unit: DesignUnit) -> UnitRecord:
     """Design `unit` (or finish it from its journal), assess its best; return its record.
 
     Raises:
-        PoolStopped: if the pool stops first (the journals keep what was done).
+        PoolStoppedError: if the pool stops first (the journals keep what was done).
     """
     started, cpu_started = time.monotonic(), time.thread_time()
     context.pool.cpu_s.pop(threading.get_ident(), None)
@@ -170,7 +170,7 @@ class Campaign:
         """Design `units` in order within `limits`; return the records written.
 
         Raises:
-            UnitFailed: naming the first unit that failed (the others are stopped).
+            UnitError: naming the first unit that failed (the others are stopped).
             KeyboardInterrupt: after stopping every unit (their journals keep their work).
         """
         pending = list(units if limits.units is None else units[:limits.units])
@@ -198,7 +198,7 @@ class Campaign:
         if state.failures:
             unit, error = state.failures[0]
             if isinstance(error, ValueError):  # the user's inputs: journal, run folder, ...
-                raise UnitFailed(f'unit {unit.key.name}: {error}') from error
+                raise UnitError(f'unit {unit.key.name}: {error}') from error
             error.add_note(f'while designing unit {unit.key.name}')
             raise error
         return state.finished
@@ -235,7 +235,7 @@ class Campaign:
             with self.context.pool.client():
                 record = design_unit(self.context, unit)
             write_record(self.records, record)
-        except PoolStopped:
+        except PoolStoppedError:
             with state.lock:
                 state.cut_off.append(unit.key)
             self.announce(f'cut off {unit.key.name} (its journal resumes it)')

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import itertools
+from types import MappingProxyType
 
 from maple_design.studies.plans import PAPER_BUDGET, PSEUDO_REALITY, SIMULATION
 from maple_design.studies.statistics import Outcome
@@ -59,6 +60,20 @@ class Claim:
     b: Side
     expected: Outcome
     source: str
+
+    def key(self) -> tuple[str, str, str]:
+        """(mission, A, B) by the boxes' labels: what names a claim across studies."""
+        return self.a.mission, self.a.label(), self.b.label()
+
+
+REFERENCE_PIPELINE = MappingProxyType({
+    ('aggregation', 'maple 1k', 'chocolate 1k'):
+        'irace 3.5 with ARGoS3, the reference pipeline, at about 1 000 runs designs Chocolate '
+        'at a median of 0.50 and Maple at 0.40 (3 designs each, 30 seeds): the reverse of the '
+        "paper's, whose older irace ran these small budgets otherwise",
+})
+"""What the reference pipeline (ARGoS3-AutoMoDe with irace 3.5) gives on a claim's point,
+where it has been measured: the report shows it beside a claim we do not reproduce."""
 
 
 def _budget_label(budget: int) -> str:

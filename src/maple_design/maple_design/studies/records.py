@@ -176,7 +176,7 @@ def parse_record(text: str, source: str) -> UnitRecord:
                   _field(unit, 'seed', int, f'{source}: unit'))
     identity = _field(data, 'identity', dict, source)
     if not all(isinstance(v, str) for v in identity.values()):
-        raise RecordError(f'{source}: field \'identity\' must map names to strings')
+        raise RecordError(f"{source}: field 'identity' must map names to strings")
     iterations = _field(data, 'iterations', (int, type(None)), source)
     training = _field(data, 'training_score', (int, float, type(None)), source)
     journal = _field(data, 'journal', dict, source)

@@ -15,10 +15,10 @@ from types import MappingProxyType
 
 import numpy as np
 
-from maple_design.studies.claims import Claim, paper_claims
+from maple_design.studies.claims import Claim, DUMMY, paper_claims, REFERENCE_PIPELINE, Side
 from maple_design.studies.figures import FIGURE_NUMBERS, save_figure, study_figure
-from maple_design.studies.plans import StudyPlan
-from maple_design.studies.results import StudyResults
+from maple_design.studies.plans import SIMULATION, StudyPlan
+from maple_design.studies.results import side_of, StudyResults
 from maple_design.studies.statistics import Outcome, rank_sum_test, RankSumTest
 from maple_design.studies.units import study_units
 from maple_design.studies.verification import Check, verification_lines
@@ -46,6 +46,31 @@ class TestedClaim:
     def agrees(self) -> bool:
         """Whether our outcome is the paper's."""
         return self.test.outcome is self.claim.expected
+
+    @property
+    def verdict(self) -> str:
+        """'reproduced' or 'not reproduced' (with the reference pipeline's result if known)."""
+        if self.agrees:
+            return 'reproduced'
+        known = REFERENCE_PIPELINE.get(self.claim.key())
+        return 'not reproduced' + (f' ({known})' if known else '')
+
+
+def untested_reason(results: StudyResults, claim: Claim) -> str:
+    """Why `claim` is not tested: a box this scale does not run, or one not recorded yet."""
+    planned = planned_sides(results.plan)
+    absent = [side for side in (claim.a, claim.b) if not results.box(side)]
+    if any(side not in planned for side in absent):
+        return 'not testable at this scale: ' + ', '.join(
+            f'{side.label()} is not run' for side in absent if side not in planned)
+    return 'not testable yet: ' + ', '.join(f'{side.label()} has no recorded design'
+                                            for side in absent)
+
+
+def planned_sides(plan: StudyPlan) -> set[Side]:
+    """Return every box `plan` runs (skipped cells excluded)."""
+    return {side_of(d, env) for d in (*plan.dummies, *plan.designs) if not d.skipped
+            for env in ((SIMULATION,) if d.method == DUMMY else plan.environments)}
 
 
 def tested_claims(results: StudyResults) -> tuple[list[TestedClaim], list[Claim]]:
@@ -106,15 +131,19 @@ def _outcome_text(outcome: Outcome) -> str:
 
 
 def _claim_table(tested: list[TestedClaim]) -> list[str]:
-    lines = ['| mission | A | B | paper: A vs B | ours: A vs B | p | agrees | where |',
+    lines = ['| mission | A | B | paper: A vs B | ours: A vs B | p | verdict | where |',
              '|---|---|---|---|---|---|---|---|']
     for item in tested:
         claim, test = item.claim, item.test
         lines.append(f'| {claim.a.mission} | {claim.a.label()} | {claim.b.label()} | '
                      f'{_outcome_text(claim.expected)} | {_outcome_text(test.outcome)} | '
-                     f'{test.p_value:.3g} | {"yes" if item.agrees else "**no**"} | '
+                     f'{test.p_value:.3g} | {_bold_unless(item.agrees, item.verdict)} | '
                      f'{claim.source} |')
     return lines
+
+
+def _bold_unless(agrees: bool, verdict: str) -> str:
+    return verdict if agrees else f'**{verdict}**'
 
 
 def _completeness(results: StudyResults) -> list[str]:
@@ -141,12 +170,15 @@ def study_report(results: StudyResults, checks: Sequence[Check] = ()) -> str:
              f'![Study {plan.study}]({stem}.png) ([SVG]({stem}.svg)); dotted line: the '
              "dummy's median in simulation.", '', '## Boxes', '', *_box_table(results), '',
              "## The paper's comparisons", '',
-             f'{agreeing} of {len(tested)} tested comparisons agree with the paper. Boxes are '
+             f"{agreeing} of {len(tested)} tested comparisons reproduce the paper's. Boxes are "
              "named by the paper's budgets; the plan above maps them to the runs used.", '',
              *_claim_table(tested)]
     if missing:
-        lines += ['', 'Not tested (a box this scale does not run): ' + '; '.join(
-            f'{c.a.label()} vs {c.b.label()} ({c.a.mission})' for c in missing) + '.']
+        lines += ['', '| mission | A | B | paper: A vs B | verdict | where |',
+                  '|---|---|---|---|---|---|']
+        lines += [f'| {c.a.mission} | {c.a.label()} | {c.b.label()} | '
+                  f'{_outcome_text(c.expected)} | {untested_reason(results, c)} | {c.source} |'
+                  for c in missing]
     lines += ['', '## Records checked on other commits', '', *verification_lines(checks, units)]
     if results.incomplete:
         lines += ['', 'Not recorded yet: ' + ', '.join(results.incomplete) + '.']
@@ -174,9 +206,12 @@ def results_document(results: StudyResults) -> dict[str, object]:
         'comparisons': [{'mission': t.claim.a.mission, 'a': t.claim.a.label(),
                          'b': t.claim.b.label(), 'paper': t.claim.expected.value,
                          'ours': t.test.outcome.value, 'p_value': t.test.p_value,
-                         'u_statistic': t.test.u_statistic, 'source': t.claim.source}
+                         'u_statistic': t.test.u_statistic, 'verdict': t.verdict,
+                         'source': t.claim.source}
                         for t in tested],
-        'not_tested': [f'{c.a.label()} vs {c.b.label()} ({c.a.mission})' for c in missing],
+        'not_tested': [{'mission': c.a.mission, 'a': c.a.label(), 'b': c.b.label(),
+                        'paper': c.expected.value, 'verdict': untested_reason(results, c),
+                        'source': c.source} for c in missing],
         'designs': {'recorded': results.designs[0], 'planned': results.designs[1]},
         'incomplete': list(results.incomplete)}
 

@@ -14,7 +14,7 @@ designs have together.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 import importlib.resources
 from pathlib import Path
@@ -24,6 +24,7 @@ from maple_design.design.run_folder import RunConfig
 from maple_design.studies.claims import DUMMY
 from maple_design.studies.plans import (
     DesignPlan,
+    PlanError,
     PSEUDO_REALITY,
     PSEUDO_REALITY_MODEL,
     SIMULATION,
@@ -89,6 +90,22 @@ def study_units(plan: StudyPlan) -> list[DesignUnit]:
     """
     designs = sorted((d for d in plan.designs if not d.skipped), key=lambda d: d.seed)
     return [unit_of(plan, d) for d in (*plan.dummies, *designs) if not d.skipped]
+
+
+def campaign_units(plans: Sequence[StudyPlan]) -> list[DesignUnit]:
+    """Return the units of every plan, each once: dummies first, then seed by seed.
+
+    Raises:
+        PlanError: if two plans list one unit with different assessments.
+    """
+    merged: dict[UnitKey, DesignUnit] = {}
+    listed = [unit for plan in plans for unit in study_units(plan)]
+    order = {unit.key: index for index, unit in reversed(list(enumerate(listed)))}
+    for unit in sorted(listed, key=lambda u: (u.key.method != DUMMY, u.key.seed,
+                                               order[u.key])):
+        if merged.setdefault(unit.key, unit) != unit:
+            raise PlanError(f'unit {unit.key.name} is planned with different assessments')
+    return list(merged.values())
 
 
 def mission_text(plan: StudyPlan, mission: str, environment: str) -> str:

@@ -25,7 +25,7 @@ COMPARED = ('journal_sha256', 'best', 'assessment', 'runs_used')
 """What a re-run must reproduce; time, machine and commit may differ."""
 
 
-class VerificationFailed(RuntimeError):
+class VerificationError(RuntimeError):
     """A re-run unit differs from its record; names the units and the fields."""
 
 
