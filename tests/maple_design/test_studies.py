@@ -34,7 +34,14 @@ from maple_design.studies.plans import (
     study_plan,
 )
 from maple_design.studies.records import journal_digest
-from maple_design.studies.report import study_report
+from maple_design.studies.report import (
+    claims_overview,
+    OVERVIEW_BEGIN,
+    OVERVIEW_END,
+    replace_overview,
+    results_document,
+    study_report,
+)
 from maple_design.studies.results import side_of, StudyResults
 from maple_design.studies.statistics import Outcome, rank_sum_test
 from maple_design.studies.units import (
@@ -449,3 +456,15 @@ def test_bad_requests_are_one_line_and_create_nothing(capsys, tmp_path, argv, me
 def test_durations_read_as_hours_minutes_and_seconds(text, seconds):
     assert study.parse_duration(text) == seconds
 
+
+
+def test_the_overview_tables_every_claim_and_replaces_only_its_section():
+    document = results_document(reference_study2_results(drop=Side('maple', 'foraging', 1000)))
+    table = claims_overview({2: document}, {2: 'results/study2/report.md'})
+    assert len(table) == 2 + len(paper_claims(2))
+    assert all(row.startswith('| [2](results/study2/report.md) (') for row in table[2:])
+    text = f'intro\n{OVERVIEW_BEGIN}\nold row\n{OVERVIEW_END}\nafter\n'
+    replaced = replace_overview(text, table)
+    assert 'old row' not in replaced and replaced.startswith('intro\n')
+    assert replaced.endswith(f'{OVERVIEW_END}\nafter\n') and table[-1] in replaced
+    assert replace_overview('no markers\n', table) is None

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+import json
 from pathlib import Path
 import re
 import shutil
@@ -51,7 +52,13 @@ from maple_design.studies.records import (
     this_machine,
     UnitRecord,
 )
-from maple_design.studies.report import write_study_outputs
+from maple_design.studies.report import (
+    claims_overview,
+    replace_overview,
+    REPORT_FILE,
+    RESULTS_FILE,
+    write_study_outputs,
+)
 from maple_design.studies.results import collect_results
 from maple_design.studies.units import (
     campaign_units,
@@ -346,6 +353,20 @@ def report(plan: StudyPlan, records: Path, out: Path) -> str:
                       *(f'  {path}' for path in paths)])
 
 
+def update_overview(root: Path) -> str:
+    """Rewrite the claims table of the repository's docs/studies.md from the committed results."""
+    results = root / 'docs' / 'results'
+    documents = {k: json.loads((results / f'study{k}' / RESULTS_FILE).read_text())
+                 for k in (1, 2, 3) if (results / f'study{k}' / RESULTS_FILE).is_file()}
+    studies_md = root / 'docs' / 'studies.md'
+    table = claims_overview(documents, {k: f'results/study{k}/{REPORT_FILE}' for k in documents})
+    text = replace_overview(studies_md.read_text(), table)
+    if text is None:
+        return f'{studies_md}: no claims table markers, the table is not updated'
+    studies_md.write_text(text)
+    return f'{studies_md}: claims table of studies {", ".join(map(str, documents))} updated'
+
+
 def studies_label(plans: Sequence[StudyPlan]) -> str:
     """'study 2' or 'studies 1, 2, 3', with the scale."""
     numbers = ', '.join(str(plan.study) for plan in plans)
@@ -366,8 +387,12 @@ def run(args: argparse.Namespace) -> str:
                                        *study_records(plans, records), args.jobs))
         return '\n'.join(line for block in blocks for line in block)
     if args.report:
-        return '\n'.join(report(plan, records, report_folder(args, plan, len(plans) > 1))
-                         for plan in plans)
+        lines = [report(plan, records, report_folder(args, plan, len(plans) > 1))
+                 for plan in plans]
+        root = repository_root()
+        if plans[0].scale is Scale.REFERENCE and args.out is None and root is not None:
+            lines.append(update_overview(root))
+        return '\n'.join(lines)
     if args.verify is not None:
         return verify(args, plans, records, work)
     return run_units(args, plans, records, work)

@@ -248,7 +248,7 @@ class Campaign:
                 state.finished.append(record)
                 done = len(state.finished)
             medians = ', '.join(f'{env} median {median(a.scores):.4g}'
-                                for env, a in record.assessment.items())
+                                for env, a in record.assessment.items() if a.scores)
             self.announce(f'recorded {unit.key.name} ({done} of {count} this session): '
                           f'{medians}; {record.wall_s:.0f} s')
         finally:

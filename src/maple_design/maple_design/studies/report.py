@@ -7,7 +7,7 @@ one. The comparisons are the paper's (`claims`), each tested with `rank_sum_test
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 import json
 from pathlib import Path
@@ -225,3 +225,41 @@ def write_study_outputs(results: StudyResults, folder: Path,
     report.write_text(study_report(results, checks))
     document.write_text(json.dumps(results_document(results), indent=2) + '\n')
     return [report, document, png, svg]
+
+
+OVERVIEW_BEGIN = '<!-- claims table: written by `study 1 2 3 --report`, do not edit -->'
+OVERVIEW_END = '<!-- end of the claims table -->'
+
+
+def claims_overview(documents: Mapping[int, Mapping[str, object]],
+                    reports: Mapping[int, str]) -> list[str]:
+    """Return one Markdown table of every claim of the studies' results documents.
+
+    `reports` maps a study to the link of its report.
+    """
+    lines = ['| study | mission | A | B | paper: A vs B | ours | p | verdict |',
+             '|---|---|---|---|---|---|---|---|']
+    for study in sorted(documents):
+        document, link = documents[study], reports[study]
+        designs = document['designs']
+        label = f'[{study}]({link}) ({designs["recorded"]} of {designs["planned"]} designs)'
+        for row in document['comparisons']:
+            lines.append(f'| {label} | {row["mission"]} | {row["a"]} | {row["b"]} | '
+                         f'{row["paper"]} | {row["ours"]} | {row["p_value"]:.3g} | '
+                         f'{row["verdict"]} |')
+        for row in document['not_tested']:
+            lines.append(f'| {label} | {row["mission"]} | {row["a"]} | {row["b"]} | '
+                         f'{row["paper"]} | | | {row["verdict"]} |')
+    return lines
+
+
+def replace_overview(text: str, table: Sequence[str]) -> str | None:
+    """Return `text` with the lines between the overview's markers replaced by `table`.
+
+    None if `text` has no such markers (in this order).
+    """
+    begin, end = text.find(OVERVIEW_BEGIN), text.find(OVERVIEW_END)
+    if begin < 0 or end < begin:
+        return None
+    head, tail = text[:begin + len(OVERVIEW_BEGIN)], text[end:]
+    return head + '\n' + '\n'.join(table) + '\n' + tail
