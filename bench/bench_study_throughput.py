@@ -11,6 +11,9 @@ Run: `ros2_ws/enter python bench/bench_study_throughput.py [--units 4] [--budget
    seed), run again by the same pool in one call: episodes per second. Their scores must equal
    the journal's.
 
+3. The first unit designed alone, as `race` designs it (its own pool of `--jobs` workers):
+   its journal must be identical (digest) to the one it journaled inside the study.
+
 The ratio of 1 to 2 is the study's throughput as a fraction of bare episode throughput; the
 target is at least 90 %. Never run it beside another computation.
 """
@@ -23,15 +26,18 @@ import random
 import tempfile
 import time
 
+from maple_design.backends.local import LocalBackend
 from maple_design.cli import race
-from maple_design.design.design_run import default_lookahead
+from maple_design.design.design_run import default_lookahead, DesignRun
 from maple_design.design.journal import Journal
 from maple_design.design.run_folder import DESIGN_SUBSTEPS
+from maple_design.episodes.process_pool import DEFAULT_BATCH_SIZE
 from maple_design.episodes.shared_pool import SharedPool
 from maple_design.episodes.spec import EpisodeSpec
 from maple_design.studies.campaign import Campaign, Limits, UnitContext
 from maple_design.studies.claims import DUMMY
 from maple_design.studies.plans import budget_fit, Scale, SIMULATION, study_plan
+from maple_design.studies.records import journal_digest
 from maple_design.studies.units import (
     campaign_units,
     DesignUnit,
@@ -71,6 +77,29 @@ def journaled_specs(units: list[DesignUnit], plan_scale: Scale, work: Path,
     return specs, [e.score for _, e in drawn]
 
 
+def alone_digest(unit: DesignUnit, scale: Scale, work: Path, jobs: int) -> tuple[str, int]:
+    """Design `unit` alone as `race` does, in `work`; return its journal's digest."""
+    config = unit_config(study_plan(1, scale), work, unit, SIMULATION)
+    journal = Journal(work / 'journal.sqlite', config.identity())
+    with LocalBackend(jobs) as pool:
+        DesignRun(config, journal, pool, DEFAULT_BATCH_SIZE, lambda count, status: None,
+                  default_lookahead(jobs)).run()
+    try:
+        return journal_digest({SIMULATION: journal})
+    finally:
+        journal.close()
+
+
+def study_digest(unit: DesignUnit, scale: Scale, work: Path) -> tuple[str, int]:
+    """Return the digest of the journal `unit` wrote inside the study."""
+    config = unit_config(study_plan(1, scale), work, unit, SIMULATION)
+    journal = Journal(unit_folder(work, unit.key) / 'journal.sqlite', config.identity())
+    try:
+        return journal_digest({SIMULATION: journal})
+    finally:
+        journal.close()
+
+
 def main() -> None:
     """Measure both throughputs on one pool and print them and their ratio."""
     options = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -95,6 +124,9 @@ def main() -> None:
         with pool.client():
             results = pool.run(specs)
         bare_s = time.monotonic() - started
+        in_study = study_digest(units[0], scale, work)
+        (work / 'alone').mkdir()
+        alone = alone_digest(units[0], scale, work / 'alone', args.jobs)
     if [result.score for result in results] != scores:
         raise SystemExit('the bare episodes scored otherwise than the journals: a bug')
     study_rate, bare_rate = studied / study_s, len(specs) / bare_s
@@ -103,6 +135,9 @@ def main() -> None:
     print(f'bare: {len(specs)} of those episodes in one call: {bare_s:.1f} s: '
           f'{bare_rate:.2f} episodes/s')
     print(f'study / bare: {study_rate / bare_rate:.1%} (--jobs {args.jobs})')
+    same = 'identical' if alone == in_study else 'DIFFERENT'
+    print(f'{units[0].key.name} alone and in the study: {same} journals ({alone[1]} rows, '
+          f'sha256 {alone[0][:16]}... and {in_study[0][:16]}...)')
 
 
 if __name__ == '__main__':
