@@ -468,3 +468,15 @@ def test_the_overview_tables_every_claim_and_replaces_only_its_section():
     assert 'old row' not in replaced and replaced.startswith('intro\n')
     assert replaced.endswith(f'{OVERVIEW_END}\nafter\n') and table[-1] in replaced
     assert replace_overview('no markers\n', table) is None
+
+
+@pytest.mark.slow
+def test_the_report_is_the_same_bytes_for_the_same_records(campaign, tmp_path):
+    run_command(study_command([1, 2, 3], campaign / 'records', campaign / 'work', '--report',
+                              '--out', str(tmp_path)))
+    for k in (1, 2, 3):
+        written = sorted(path.name for path in (tmp_path / f'study{k}').iterdir())
+        assert len(written) == 4, written
+        for name in written:
+            assert (tmp_path / f'study{k}' / name).read_bytes() == \
+                (campaign / 'out' / f'study{k}' / name).read_bytes(), name
