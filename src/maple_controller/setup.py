@@ -23,6 +23,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'bridge = maple_controller.ros.bridge_node:main',
             'controller = maple_controller.ros.controller_node:main',
         ],
     },
