@@ -23,6 +23,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'lab_tracker = maple_tracking.ros.lab_tracking_node:main',
             'tracker = maple_tracking.ros.tracking_node:main',
         ],
     },
