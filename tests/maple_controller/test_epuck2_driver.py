@@ -35,7 +35,7 @@ def test_a_table_point_gives_its_distance(intensity, distance):
 
 def test_ranges_fall_as_intensity_rises_and_extrapolate_beyond_the_table():
     ranges = [driver.intensity_to_range(i) for i in range(4095)]
-    assert all(a >= b for a, b in zip(ranges, ranges[1:]))
+    assert all(a >= b for a, b in zip(ranges, ranges[1:], strict=False))
     assert driver.intensity_to_range(0) == pytest.approx(0.05 + 120 * 0.01 / 38.03, rel=1e-4)
     # 4095 itself fails the driver's in-table tests and takes the last segment's line
     assert driver.intensity_to_range(4095) == pytest.approx(-0.9953, abs=1e-3)
@@ -57,7 +57,7 @@ def test_every_range_the_driver_publishes_is_a_c_float():
 def table_intensity(range_m):
     """The table's straight line through a range in [0, 0.05] m, independently of the driver."""
     table = driver.INFRARED_TABLE
-    for (d0, i0), (d1, i1) in zip(table, table[1:]):
+    for (d0, i0), (d1, i1) in zip(table, table[1:], strict=False):
         if d0 <= range_m <= d1:
             return i0 + (range_m - d0) / (d1 - d0) * (i1 - i0)
     raise AssertionError(range_m)

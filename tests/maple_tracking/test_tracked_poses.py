@@ -9,7 +9,12 @@ from hypothesis import strategies as st
 import pytest
 
 from maple_tracking.tracked_poses import (
-    load_marker_map, MarkerMapError, PoseBoard, vrpn_topic, yaw_of_quaternion)
+    load_marker_map,
+    MarkerMapError,
+    PoseBoard,
+    vrpn_topic,
+    yaw_of_quaternion,
+)
 
 
 @given(st.floats(-math.pi + 1e-9, math.pi - 1e-9))

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from maple_controller.reference_model import WheelCommand
 from maple_sim.arena.mission import load_mission
 from maple_sim.simulation import BatchSimulation
-from maple_controller.reference_model import WheelCommand
 from maple_tracking.virtual_sensors import VirtualSensors
 
 
@@ -27,7 +27,7 @@ def simulated():
 def test_tracked_poses_give_the_simulators_range_and_bearing_and_ground(simulated):
     mission, readings, poses = simulated
     sensors = VirtualSensors(mission, seed=7)
-    for step, (sensed, pose) in enumerate(zip(readings, poses)):
+    for step, (sensed, pose) in enumerate(zip(readings, poses, strict=True)):
         virtual = sensors.readings(pose.position_m[0], pose.yaw_rad[0],
                                    [True] * mission.num_robots, step)
         assert np.array_equal(virtual.rab_received, sensed.rab_received[0])

@@ -78,7 +78,7 @@ def _interpolate(value: float, start_x: float, start_y: float, end_x: float, end
 
 def _table_value(value: float, table: tuple[tuple[float, float], ...]) -> float:
     """The driver's table look-up: the segment holding `value`, else extrapolation."""
-    for (y0, x0), (y1, x1) in zip(table, table[1:]):
+    for (y0, x0), (y1, x1) in zip(table, table[1:], strict=False):
         if x0 > value >= x1 or x0 < value <= x1:
             return _interpolate(value, x0, y0, x1, y1)
     (y0, x0), (y1, x1) = (table[0], table[1]) if value > table[0][1] else (table[-2], table[-1])
@@ -97,7 +97,7 @@ def _inverse_segment(range_m: float) -> tuple[tuple[float, float], tuple[float, 
         return table[-2], table[-1]
     if range_m <= table[0][0]:
         return table[0], table[1]
-    return next((a, b) for a, b in zip(table, table[1:]) if a[0] <= range_m <= b[0])
+    return next((a, b) for a, b in zip(table, table[1:], strict=False) if a[0] <= range_m <= b[0])
 
 
 def _exact_integer(estimate: float, forward, target: float, low: int, high: int) -> int:  # noqa: ANN001
