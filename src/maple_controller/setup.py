@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'bridge = maple_controller.ros.bridge_node:main',
+            'calibrate = maple_controller.ros.calibrate_node:main',
             'controller = maple_controller.ros.controller_node:main',
         ],
     },

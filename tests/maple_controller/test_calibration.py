@@ -5,7 +5,6 @@ from __future__ import annotations
 from hypothesis import given
 from hypothesis import strategies as st
 import pytest
-import yaml
 
 from maple_controller import calibration as cal
 from maple_controller.calibration import CalibrationError, DEFAULT_CALIBRATION
@@ -33,11 +32,11 @@ def test_ground_reads_black_as_0_and_white_as_1():
 def test_raw_values_of_readings_come_back_within_half_a_raw_unit(proximity, light, ground):
     c = DEFAULT_CALIBRATION
     back = cal.proximity_readings(c, cal.proximity_intensities(c, proximity))
-    assert max(abs(a - b) for a, b in zip(back, proximity)) <= 0.5 / 2900 + 1e-15
+    assert max(abs(a - b) for a, b in zip(back, proximity, strict=True)) <= 0.5 / 2900 + 1e-15
     back = cal.light_readings(c, cal.light_raws(c, light))
-    assert max(abs(a - b) for a, b in zip(back, light)) <= 0.5 / 3896 + 1e-15
+    assert max(abs(a - b) for a, b in zip(back, light, strict=True)) <= 0.5 / 3896 + 1e-15
     back = cal.ground_readings(c, cal.ground_raws(c, ground))
-    assert max(abs(a - b) for a, b in zip(back, ground)) <= 0.5 / 700 + 1e-15
+    assert max(abs(a - b) for a, b in zip(back, ground, strict=True)) <= 0.5 / 700 + 1e-15
 
 
 def samples(value, count=8, n=5):
@@ -72,8 +71,9 @@ def test_the_file_round_trips(tmp_path):
                               samples(950, 3))
     written = cal.calibration_from_phases('epuck_07', phases)
     path = tmp_path / 'epuck_07.yaml'
-    path.write_text(yaml.safe_dump(cal.calibration_to_document(written)))
+    path.write_text(cal.calibration_to_text(written))
     assert cal.load_calibration(path) == written
+    assert cal.calibration_path(tmp_path, 'epuck_07') == path
 
 
 def test_no_file_means_the_defaults():

@@ -7,7 +7,7 @@ import pytest
 from maple_controller import driver_bridge as bridge
 from maple_controller import epuck2_driver as driver
 from maple_controller.calibration import DEFAULT_CALIBRATION
-from maple_controller.reference_model import LABEL_ANGLES_RAD, GROUND_SENSOR_OFFSETS_M
+from maple_controller.reference_model import GROUND_SENSOR_OFFSETS_M, LABEL_ANGLES_RAD
 
 
 def filled(ground_module=True, now=0.0, proximity=(100,) * 8, light=(3896,) * 8,
@@ -24,7 +24,8 @@ def filled(ground_module=True, now=0.0, proximity=(100,) * 8, light=(3896,) * 8,
 def test_rm11_reading_k_is_the_driver_sensor_at_the_same_angle():
     for k, sensor in enumerate(bridge.RING_ORDER):
         gap = (LABEL_ANGLES_RAD[k] - driver.PROXIMITY_ANGLES_RAD[sensor]) % 6.283185307179586
-        assert min(gap, 6.283185307179586 - gap) < 0.1  # within 6 degrees: 17/15, 50/45, 90/90, 150/150, ...
+        # within 6 degrees: 17/15, 50/45, 90/90, 150/150, ...
+        assert min(gap, 6.283185307179586 - gap) < 0.1
     # the driver's gs0 is at y = +9 mm, gs2 at -9 mm; RM1.1's ground 0 at -9 mm
     assert [0.009 - 0.009 * bridge.GROUND_ORDER[k] for k in range(3)] == pytest.approx(
         [y for _, y in GROUND_SENSOR_OFFSETS_M])
@@ -59,6 +60,16 @@ def test_a_sample_is_fresh_only_once_complete_and_for_two_control_periods():
     sample.set_proximity(3, driver.intensity_to_range(500), 1.15)
     assert not sample.fresh(1.25)  # one sensor fresh does not make the others so
 
+
+
+def test_one_group_of_raw_values_is_given_while_each_of_it_is_fresh():
+    sample = bridge.DriverSample()
+    for i in range(8):
+        sample.set_light(i, 3000.0 + i, 1.0)
+    assert sample.fresh_raw('ps', 1.0) is None  # never arrived
+    assert sample.fresh_raw('ls', 1.2) == [3000.0 + i for i in range(8)]
+    assert sample.fresh_raw('ls', 1.2001) is None
+    assert bridge.DriverSample(ground_module=False).fresh_raw('gs', 0.0) is None
 
 @pytest.mark.parametrize('now, fresh, command, tick, reason', [
     (10.0, True, 9.9, 9.95, None),

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import math
 from pathlib import Path
 
+import yaml
+
 from maple_controller.epuck2_driver import NUM_GROUND, NUM_LIGHT, NUM_PROXIMITY
 from maple_controller.user_input import InputError, load_yaml, read_text_file
 
@@ -66,7 +68,8 @@ class Calibration:
                 ('proximity', self.proximity_min, self.proximity_max),
                 ('light', self.light_base, (LIGHT_FULL_SCALE,) * NUM_LIGHT),
                 ('ground', self.ground_black, self.ground_white)):
-            bad = [i for i, (low, high) in enumerate(zip(lows, highs)) if not low < high]
+            bad = [i for i, (low, high) in enumerate(zip(lows, highs, strict=True))
+                   if not low < high]
             if bad:
                 raise CalibrationError(f'{field}: sensor {bad[0]} has its low bound '
                                        f'{lows[bad[0]]} not below its high bound '
@@ -176,7 +179,8 @@ def calibration_from_phases(robot: str, samples: PhaseSamples) -> Calibration:
 
 # --- the file --------------------------------------------------------------------------------
 
-_LAYOUT = {'proximity': ('min', 'max'), 'light': ('base',), 'ground': ('black', 'white')}
+_LAYOUT = (('proximity', ('min', 'max')), ('light', ('base',)), ('ground', ('black', 'white')))
+_SECTIONS = tuple(section for section, _ in _LAYOUT)
 
 
 def calibration_to_document(calibration: Calibration) -> dict[str, object]:
@@ -207,8 +211,8 @@ def document_to_calibration(document: object, source: str) -> Calibration:
     if not isinstance(document, Mapping):
         raise CalibrationError(f'{source}: expected a mapping with robot, proximity, light '
                                'and ground')
-    unknown = set(document) - {'robot', *_LAYOUT}
-    missing = [s for s in _LAYOUT if s not in document]
+    unknown = set(document) - {'robot', *_SECTIONS}
+    missing = [s for s in _SECTIONS if s not in document]
     if unknown or missing:
         field = sorted(map(str, unknown))[0] if unknown else missing[0]
         raise CalibrationError(f'{source}: field {field}: '
@@ -217,7 +221,7 @@ def document_to_calibration(document: object, source: str) -> Calibration:
     if not isinstance(robot, str):
         raise CalibrationError(f'{source}: field robot: expected a name, got {robot!r}')
     values = {f'{section}_{key}': _numbers(document, section, key, source)
-              for section, keys in _LAYOUT.items() for key in keys}
+              for section, keys in _LAYOUT for key in keys}
     try:
         return Calibration(robot=robot, proximity_min=values['proximity_min'],
                            proximity_max=values['proximity_max'],
@@ -226,6 +230,16 @@ def document_to_calibration(document: object, source: str) -> Calibration:
                            ground_white=values['ground_white'])
     except CalibrationError as error:
         raise CalibrationError(f'{source}: {error}') from None
+
+
+def calibration_path(folder: str | Path, robot: str) -> Path:
+    """The file of robot `robot`'s calibration in `folder`: '<folder>/<robot>.yaml'."""
+    return Path(folder) / f'{robot}.yaml'
+
+
+def calibration_to_text(calibration: Calibration) -> str:
+    """Return the YAML text of a calibration, which `load_calibration` reads back equal."""
+    return yaml.safe_dump(calibration_to_document(calibration), sort_keys=False)
 
 
 def load_calibration(path: str | Path | None) -> Calibration:

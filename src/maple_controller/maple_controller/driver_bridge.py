@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+import math
 
 from maple_controller import calibration as cal
 from maple_controller import epuck2_driver as driver
@@ -100,6 +101,14 @@ class DriverSample:
         oldest = self.oldest_arrival()
         return oldest is not None and now_s - oldest <= STALE_AFTER_S
 
+    def fresh_raw(self, kind: str, now_s: float) -> list[float] | None:
+        """Return the raw values of 'ps', 'ls' or 'gs' while all are fresh, else None."""
+        keys = [key for key in self._keys() if key[0] == kind]
+        if not keys or any(now_s - self._arrived.get(key, -math.inf) > STALE_AFTER_S
+                           for key in keys):
+            return None
+        return self.raw(kind)
+
     def raw(self, kind: str) -> list[float]:
         """The raw values of 'ps', 'ls' or 'gs' in the driver's order."""
         count = {'ps': driver.NUM_PROXIMITY, 'ls': driver.NUM_LIGHT, 'gs': driver.NUM_GROUND}
@@ -133,7 +142,7 @@ def stop_reason(now_s: float, sample_fresh: bool, last_command_s: float | None,
     if last_tick_s is None or now_s - last_tick_s > STALE_AFTER_S:
         return 'no control step is running'
     if not sample_fresh:
-        return 'the driver\'s readings are stale'
+        return "the driver's readings are stale"
     if last_command_s is None or now_s - last_command_s > STALE_AFTER_S:
         return 'no command from the controller'
     return None

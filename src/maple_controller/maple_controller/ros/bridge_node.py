@@ -33,7 +33,12 @@ from sensor_msgs.msg import Illuminance, Range
 
 from maple_controller import driver_bridge as bridge
 from maple_controller import epuck2_driver as driver
-from maple_controller.calibration import Calibration, CalibrationError, load_calibration
+from maple_controller.calibration import (
+    Calibration,
+    calibration_path,
+    CalibrationError,
+    load_calibration,
+)
 from maple_controller.contract import payloads
 from maple_controller.reference_model import CONTROL_PERIOD_S, SensorReadings
 from maple_controller.ros import conversions, topics
@@ -198,7 +203,7 @@ def bridge_nodes(host: Node) -> list[BridgeNode]:
         raise ValueError(f'parameter robot must be >= 0, got {value["robot"]}')
     folder = value['calibration']
     return [BridgeNode(value['robot'] + k, name,
-                       load_calibration(f'{folder}/{name}.yaml' if folder else ''),
+                       load_calibration(calibration_path(folder, name) if folder else ''),
                        bool(value['ground_module']), float(value['wheel_distance']),
                        float(value['wheel_radius'])) for k, name in enumerate(names)]
 
