@@ -31,10 +31,12 @@ def specs_of(mission: str, client: int, count: int) -> list[EpisodeSpec]:
 def test_threads_sharing_a_pool_get_what_each_would_get_alone(mission):
     asked = {client: specs_of(mission, client, 3 + 5 * client) for client in range(4)}
     answers: dict[int, list] = {}
+    cpu: dict[int, tuple[float, float]] = {}
     with SharedPool(2, batch_size=4) as pool:
         def race(client: int) -> None:
             with pool.client():
                 answers[client] = [pool.run(asked[client][:2]), pool.run(asked[client][2:])]
+                cpu[client] = pool.take_cpu_s(), pool.take_cpu_s()
         threads = [threading.Thread(target=race, args=(c,)) for c in asked]
         for thread in threads:
             thread.start()
@@ -45,6 +47,7 @@ def test_threads_sharing_a_pool_get_what_each_would_get_alone(mission):
         got = [result.score for part in answers[client] for result in part]
         assert got == [result.score for result in run_batch(specs)], client
     assert simulated == sum(len(specs) for specs in asked.values())
+    assert all(first > 0 and again == 0 for first, again in cpu.values()), cpu
 
 
 @pytest.mark.slow

@@ -65,7 +65,7 @@ class SharedPool:
     """A `Backend` that many threads call at once (see the module docstring).
 
     Every thread that calls `run` must be registered (`client`) so that the pool knows when
-    all of them are waiting. `cpu_s` per thread: CPU seconds of the episodes it asked for.
+    all of them are waiting. `take_cpu_s` tells a thread the CPU its episodes took.
     """
 
     def __init__(self, jobs: int, batch_size: int = DEFAULT_BATCH_SIZE) -> None:
@@ -80,7 +80,7 @@ class SharedPool:
         self._stopped = False
         self._oldest = 0.0
         self.simulated = 0
-        self.cpu_s: dict[int, float] = {}
+        self._cpu_s: dict[int, float] = {}
         self._dispatcher = threading.Thread(target=self._dispatch, name='shared-pool',
                                             daemon=True)
         self._dispatcher.start()
@@ -190,7 +190,12 @@ class SharedPool:
     def _charge(self, batch: list[tuple[_Call, int]], cpu_s: float) -> None:
         """Share a batch's CPU time among the threads whose calls it ran; lock held."""
         for call, _ in batch:
-            self.cpu_s[call.owner] = self.cpu_s.get(call.owner, 0.0) + cpu_s / len(batch)
+            self._cpu_s[call.owner] = self._cpu_s.get(call.owner, 0.0) + cpu_s / len(batch)
+
+    def take_cpu_s(self) -> float:
+        """Return the workers' CPU seconds on the calling thread's episodes since last asked."""
+        with self._lock:
+            return self._cpu_s.pop(threading.get_ident(), 0.0)
 
     def _fail(self, call: _Call, error: BaseException) -> None:
         if call.error is None:

@@ -107,7 +107,7 @@ def design_unit(context: UnitContext, unit: DesignUnit) -> UnitRecord:
         PoolStoppedError: if the pool stops first (the journals keep what was done).
     """
     started, cpu_started = time.monotonic(), time.thread_time()
-    context.pool.cpu_s.pop(threading.get_ident(), None)
+    context.pool.take_cpu_s()  # what an earlier unit of this thread left, if any
     config = unit_config(context.plan, context.work, unit, SIMULATION)
     folder = _run_folder(context, unit, config)
     journals = {SIMULATION: Journal(folder / JOURNAL, config.identity())}
@@ -134,7 +134,7 @@ def design_unit(context: UnitContext, unit: DesignUnit) -> UnitRecord:
         training if training == training else None,
         {env: Assessment(seeds[env], tuple(values)) for env, values in scores.items()},
         digest, rows, time.monotonic() - started,
-        time.thread_time() - cpu_started + context.pool.cpu_s.pop(threading.get_ident(), 0.0),
+        time.thread_time() - cpu_started + context.pool.take_cpu_s(),
         context.machine)
 
 

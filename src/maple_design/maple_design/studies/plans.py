@@ -101,7 +101,7 @@ SCALES = MappingProxyType({
 
 @dataclass(frozen=True)
 class DesignPlan:
-    """One design of a study: a race run folder under the study folder.
+    """One design of a study (its unit: `studies.units.unit_of`).
 
     Attributes:
         method: the design method.
@@ -122,10 +122,6 @@ class DesignPlan:
     iterations: int | None = None
     skipped: str = ''
 
-    @property
-    def folder_name(self) -> str:
-        """The run folder's name: <method>-<mission>-<budget>-seed<seed>."""
-        return f'{self.method}-{self.mission}-{self.budget}-seed{self.seed}'
 
 
 @dataclass(frozen=True)
