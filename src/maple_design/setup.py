@@ -26,6 +26,7 @@ setup(
             'check = maple_design.ros.check_node:main',
             'echo = maple_design.ros.echo_node:main',
             'episode = maple_design.cli.episode:main',
+            'live_view = maple_design.ros.live_view_node:main',
             'race = maple_design.cli.race:main',
             'recorder = maple_design.ros.recorder_node:main',
             'replay = maple_design.ros.replay_node:main',

@@ -88,3 +88,21 @@ def test_ros2_run_reports_an_unknown_mission_in_one_line():
     lines = completed.stderr.strip().splitlines()
     assert len(lines) == 1 and 'no-such-mission' in lines[0], completed.stderr
     assert completed.stdout.splitlines() == ['[ros2run]: Process exited with failure 2']
+
+
+@pytest.mark.parametrize('options, said', [
+    (['--live-view', '8765'], 'episode: --live-view needs --graph'),
+    (['--graph', '--jobs', '2', '--live-view', '8765'], 'episode: --live-view runs one graph'),
+    (['--graph', '--live-view', '70000'], 'episode: --live-view must be in [1, 65535], got 70000'),
+])  # the parser's own errors begin with its prog, 'ros2 run maple_design episode: '
+def test_a_live_view_without_one_graph_at_a_time_or_a_port_is_one_line(capsys, short_mission,
+                                                                       options, said):
+    argv = ['--mission', short_mission, '--software', CHOCOLATE, '--seeds', '1', *options]
+    try:
+        code = main(argv)
+    except SystemExit as exit_:  # the parser's own one-line usage errors
+        code = exit_.code
+    assert code == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and said in lines[0], captured.err

@@ -2,11 +2,14 @@
 
 ros2 run maple_design episode --mission foraging --software "--fsm-config ..." --seeds 1-100
 [--jobs 2] [--profile automode] [--batch-size 64] [--substeps 10] [--record DIR] [--json]
-[--render out.png]
+[--render out.png] [--graph [--robots-per-process K] [--live-view PORT]]
 
 --render draws the episode of the first seed (batch path): the arena, floor and light, the
 robots' trajectories and final poses with heading, and the score over time; `.png` is the
 whole episode, `.gif` an animation with a frame every 10 steps (1 s).
+
+--live-view PORT (with --graph, one episode at a time) serves each graph episode to Foxglove
+on ws://127.0.0.1:PORT while it runs (`ros2 run maple_design live_view` in the graph).
 """
 
 from __future__ import annotations
@@ -71,7 +74,21 @@ def parser() -> argparse.ArgumentParser:
                           help='run each episode as a ROS 2 graph (the deployment mirror)')
     commands.add_argument('--robots-per-process', type=int, default=None,
                           help='graph mode: robots hosted per controller process (default all)')
+    commands.add_argument('--live-view', type=int, default=None, metavar='PORT',
+                          help='graph mode: serve each episode to Foxglove on '
+                               'ws://127.0.0.1:PORT while it runs')
     return commands
+
+
+def check_live_view(commands: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Refuse --live-view without --graph, or with graphs run side by side on one port."""
+    if args.live_view is None:
+        return
+    if not args.graph:
+        commands.error('--live-view needs --graph (the batch path has no live topics)')
+    if args.jobs != 1:
+        commands.error('--live-view runs one graph at a time on its port: leave --jobs at 1')
+    check_count('--live-view', args.live_view, 1, 65535)
 
 
 def episode_specs(args: argparse.Namespace) -> list[EpisodeSpec]:
@@ -118,7 +135,8 @@ def run_graph_episodes(specs: list[EpisodeSpec], args: argparse.Namespace,
     def one(spec: EpisodeSpec) -> EpisodeResult:
         record = None if args.record is None else args.record / recording_name(spec)
         try:
-            result = run_graph_episode(spec, args.robots_per_process, record)
+            result = run_graph_episode(spec, args.robots_per_process, record,
+                                       live_view_port=args.live_view)
         except GraphError as error:
             raise EpisodeError(f'graph episode of seed {spec.seed}: {error}') from error
         progress(1)
@@ -148,9 +166,11 @@ def report(args: argparse.Namespace, specs: list[EpisodeSpec], scores: list[floa
 
 def main(argv: list[str] | None = None) -> int:
     """Run the episodes; a user error is one line on stderr and exit status 2."""
-    args = parser().parse_args(sys.argv[1:] if argv is None else argv)
+    commands = parser()
+    args = commands.parse_args(sys.argv[1:] if argv is None else argv)
     keep_freed_memory()  # batches step faster (maple_controller.allocator)
     try:
+        check_live_view(commands, args)
         specs = episode_specs(args)
         bar = ProgressBar(len(specs), 'episodes')
         started = time.monotonic()

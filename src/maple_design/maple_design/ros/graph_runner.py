@@ -1,12 +1,13 @@
 """Graph episodes: the deployment mirror, as real ROS 2 processes talking DDS.
 
 Per episode: the tracker, the controllers (by default all robots hosted in one process), an
-optional recorder, and the simulator in lockstep, all on a ROS_DOMAIN_ID no other graph on this
-machine holds, with DDS discovery kept on this host. The final score is read from
-/tracking/score. Every process is started to die with the launcher (parent-death signal) and
-is stopped when the episode ends, fails, or is interrupted. A process that dies mid-episode
-ends it at once, with an error naming the process and the robots it hosted; the recorder is
-stopped with SIGINT, so it finishes the recording of the episode up to that moment.
+optional recorder and live view, and the simulator in lockstep, all on a ROS_DOMAIN_ID no
+other graph on this machine holds, with DDS discovery kept on this host. The final score is
+read from /tracking/score. Every process is started to die with the launcher (parent-death
+signal) and is stopped when the episode ends, fails, or is interrupted. A process that dies
+mid-episode ends it at once, with an error naming the process and the robots it hosted; the
+recorder is stopped with SIGINT, so it finishes the recording of the episode up to that
+moment.
 """
 
 from __future__ import annotations
@@ -155,8 +156,13 @@ class GraphProcesses:
 
 
 def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: int,
-                record: Path | None, listener: ScoreListener) -> None:
-    """Start the tracker, the controllers, the recorder (if any) and the simulator."""
+                record: Path | None, listener: ScoreListener,
+                live_view_port: int | None = None) -> None:
+    """Start the tracker, the controllers, the recorder and live view (if any), the simulator.
+
+    The live view only listens, so the episode runs the same with it; it is persistent, so a
+    live view that cannot serve (its port taken) ends the episode with its own message.
+    """
     mission = cached_mission(spec.mission)
     recorders = int(record is not None)
     graph.start('tracker', 'maple_tracking', 'tracker', mission=spec.mission,  # heard by us,
@@ -176,6 +182,9 @@ def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: in
         graph.start('recorder', 'maple_design', 'recorder', output=record,
                     robots=mission.num_robots, use_sim_time='true', mission=f'"{spec.mission}"',
                     seed=spec.seed, software=f'"{spec.software}"', profile=spec.profile)
+    if live_view_port is not None:
+        graph.persistent.add('live_view')
+        graph.start('live_view', 'maple_design', 'live_view', port=live_view_port)
     graph.start('simulator', 'maple_sim', 'simulator', mission=spec.mission, seed=spec.seed,
                 substeps=spec.substeps, wait_for_tracker='true',
                 recorders=recorders,
@@ -254,8 +263,11 @@ class ScoreListener:
 
 def run_graph_episode(spec: EpisodeSpec, robots_per_process: int | None = None,
                       record: Path | None = None, timeout_s: float = 600.0,
-                      log_dir: Path | None = None) -> EpisodeResult:
+                      log_dir: Path | None = None,
+                      live_view_port: int | None = None) -> EpisodeResult:
     """Run one episode as a ROS 2 graph and return its score (the batch path's, bit for bit).
+
+    With `live_view_port`, the graph serves its live view on ws://127.0.0.1:<port>.
 
     Raises:
         GraphError: naming the process that failed, or the timeout.
@@ -273,7 +285,7 @@ def run_graph_episode(spec: EpisodeSpec, robots_per_process: int | None = None,
         graph = GraphProcesses(domain_id, folder)
         listener = ScoreListener(domain_id, mission.duration_steps)
         try:
-            start_graph(graph, spec, per_process, record, listener)
+            start_graph(graph, spec, per_process, record, listener, live_view_port)
             score = listener.final_score(graph, timeout_s)
         finally:
             listener.close()
