@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'check = maple_design.ros.check_node:main',
+            'deploy = maple_design.cli.deploy:main',
             'echo = maple_design.ros.echo_node:main',
             'episode = maple_design.cli.episode:main',
             'live_view = maple_design.ros.live_view_node:main',

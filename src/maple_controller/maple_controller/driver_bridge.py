@@ -10,6 +10,9 @@ Sensor order: the driver numbers its ring clockwise from the front right (ps0 at
 ps7 at 15 deg), RM1.1 counter-clockwise from the front left (17 deg .. 343 deg), so RM1.1's
 reading k is the driver's sensor 7 - k; ground: the driver's gs0 is on the left
 (y = +9 mm), RM1.1's 0 on the right, so RM1.1's k is gs(2 - k).
+
+Names: the driver runs in the namespace /driver/<lab name> (`driver_namespace`), with its
+absolute topics remapped into it when it is started (`driver_remappings`).
 """
 
 from __future__ import annotations
@@ -29,6 +32,18 @@ RING_ORDER = tuple(range(driver.NUM_PROXIMITY - 1, -1, -1))
 """RM1.1's proximity and light reading k is the driver's sensor RING_ORDER[k]."""
 GROUND_ORDER = tuple(range(driver.NUM_GROUND - 1, -1, -1))
 """RM1.1's ground reading k is the driver's /gs GROUND_ORDER[k]."""
+
+
+def driver_namespace(name: str) -> str:
+    """The namespace a robot's driver runs in: '/driver/<name>'."""
+    return f'/driver/{name}'
+
+
+def driver_remappings(name: str) -> list[str]:
+    """The remapping arguments that move the driver's absolute topics into its namespace."""
+    namespace = driver_namespace(name)
+    return [f'/gs{i}:={namespace}/gs{i}' for i in range(driver.NUM_GROUND)] + [
+        f'/led{i}:={namespace}/led{i}' for i in range(8)]
 
 
 def proximity_topic(sensor: int) -> str:

@@ -40,6 +40,10 @@ from maple_controller.calibration import (
     load_calibration,
 )
 from maple_controller.contract import payloads
+from maple_controller.driver_bridge import (  # noqa: F401 - re-exported for the nodes
+    driver_namespace,
+    driver_remappings,
+)
 from maple_controller.reference_model import CONTROL_PERIOD_S, SensorReadings
 from maple_controller.ros import conversions, topics
 from maple_controller.ros.shutdown import shut_down
@@ -50,18 +54,6 @@ DRIVER_QOS = QoSProfile(depth=driver.DRIVER_QUEUE_DEPTH)
 WATCHDOG_PERIOD_S = CONTROL_PERIOD_S / 2
 STOP_ACK_S = 1.0
 """The longest wait, on the way out, for the driver to acknowledge the last zero Twist."""
-
-
-def driver_namespace(name: str) -> str:
-    """The namespace a robot's driver runs in: '/driver/<name>'."""
-    return f'/driver/{name}'
-
-
-def driver_remappings(name: str) -> list[str]:
-    """The remapping arguments that move the driver's absolute topics into its namespace."""
-    namespace = driver_namespace(name)
-    return [f'/gs{i}:={namespace}/gs{i}' for i in range(driver.NUM_GROUND)] + [
-        f'/led{i}:={namespace}/led{i}' for i in range(8)]
 
 
 class BridgeNode(Node):

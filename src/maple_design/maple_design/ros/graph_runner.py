@@ -28,6 +28,7 @@ import time
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from maple_controller.ros import topics
 from maple_design.episodes.missions import cached_mission
@@ -97,15 +98,20 @@ def robots_label(robots: range) -> str:
 class GraphProcesses:
     """The processes of one graph episode, each named, all stopped on `stop()`."""
 
-    def __init__(self, domain_id: int, log_dir: Path) -> None:
-        """Prepare an environment on `domain_id`; process logs go to `log_dir`."""
+    def __init__(self, domain_id: int, log_dir: Path, host_only: bool = True) -> None:
+        """Prepare an environment on `domain_id`; process logs go to `log_dir`.
+
+        With `host_only` (a graph episode) DDS stays on this host; without (a lab trial,
+        whose robots are on the network) the processes get this process's DDS settings.
+        """
         ros2 = shutil.which('ros2')
         if ros2 is None:
             raise GraphError('no ros2 command on PATH: run inside the environment '
                              '(ros2_ws/enter)')
         self._ros2, self.log_dir = ros2, log_dir
-        self.env = {**host_only_environment(os.environ),
-                    'ROS_DOMAIN_ID': str(domain_id), 'RCUTILS_LOGGING_BUFFERED_STREAM': '0'}
+        base = host_only_environment(os.environ) if host_only else dict(os.environ)
+        self.env = {**base, 'ROS_DOMAIN_ID': str(domain_id),
+                    'RCUTILS_LOGGING_BUFFERED_STREAM': '0'}
         self.processes: dict[str, subprocess.Popen] = {}
         self.hosted: dict[str, range] = {}
         self.persistent: set[str] = set()
@@ -203,10 +209,15 @@ class ScoreListener:
         scores: every score heard so far, in order.
     """
 
-    def __init__(self, domain_id: int, duration_steps: int) -> None:
-        """Join `domain_id` and subscribe to /tracking/score, keeping every step's score."""
+    def __init__(self, domain_id: int, duration_steps: int, rclpy_signals: bool = True) -> None:
+        """Join `domain_id` and subscribe to /tracking/score, keeping every step's score.
+
+        Without `rclpy_signals`, rclpy leaves Ctrl-C to Python (a KeyboardInterrupt) instead
+        of shutting the context down, so the caller can still publish on its way out.
+        """
         self._context = Context()
-        rclpy.init(context=self._context, domain_id=domain_id)
+        rclpy.init(context=self._context, domain_id=domain_id,
+                   signal_handler_options=None if rclpy_signals else SignalHandlerOptions.NO)
         self.node = rclpy.create_node('graph_launcher', context=self._context)
         self.scores: list[float] = []
         self._expected = duration_steps + 1  # the score before any step, then one per step
