@@ -1,12 +1,13 @@
 """Graph episodes: the deployment mirror, as real ROS 2 processes talking DDS.
 
 Per episode: the tracker, the controllers (by default all robots hosted in one process), an
-optional recorder, and the simulator in lockstep, all on a ROS_DOMAIN_ID no other graph on this
-machine holds, with DDS discovery kept on this host. The final score is read from
-/tracking/score. Every process is started to die with the launcher (parent-death signal) and
-is stopped when the episode ends, fails, or is interrupted. A process that dies mid-episode
-ends it at once, with an error naming the process and the robots it hosted; the recorder is
-stopped with SIGINT, so it finishes the recording of the episode up to that moment.
+optional recorder and live view, and the simulator in lockstep, all on a ROS_DOMAIN_ID no
+other graph on this machine holds, with DDS discovery kept on this host. The final score is
+read from /tracking/score. Every process is started to die with the launcher (parent-death
+signal) and is stopped when the episode ends, fails, or is interrupted. A process that dies
+mid-episode ends it at once, with an error naming the process and the robots it hosted; the
+recorder is stopped with SIGINT, so it finishes the recording of the episode up to that
+moment.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import time
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from maple_controller.ros import topics
 from maple_design.episodes.missions import cached_mission
@@ -96,15 +98,20 @@ def robots_label(robots: range) -> str:
 class GraphProcesses:
     """The processes of one graph episode, each named, all stopped on `stop()`."""
 
-    def __init__(self, domain_id: int, log_dir: Path) -> None:
-        """Prepare an environment on `domain_id`; process logs go to `log_dir`."""
+    def __init__(self, domain_id: int, log_dir: Path, host_only: bool = True) -> None:
+        """Prepare an environment on `domain_id`; process logs go to `log_dir`.
+
+        With `host_only` (a graph episode) DDS stays on this host; without (a lab trial,
+        whose robots are on the network) the processes get this process's DDS settings.
+        """
         ros2 = shutil.which('ros2')
         if ros2 is None:
             raise GraphError('no ros2 command on PATH: run inside the environment '
                              '(ros2_ws/enter)')
         self._ros2, self.log_dir = ros2, log_dir
-        self.env = {**host_only_environment(os.environ),
-                    'ROS_DOMAIN_ID': str(domain_id), 'RCUTILS_LOGGING_BUFFERED_STREAM': '0'}
+        base = host_only_environment(os.environ) if host_only else dict(os.environ)
+        self.env = {**base, 'ROS_DOMAIN_ID': str(domain_id),
+                    'RCUTILS_LOGGING_BUFFERED_STREAM': '0'}
         self.processes: dict[str, subprocess.Popen] = {}
         self.hosted: dict[str, range] = {}
         self.persistent: set[str] = set()
@@ -155,8 +162,13 @@ class GraphProcesses:
 
 
 def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: int,
-                record: Path | None, listener: ScoreListener) -> None:
-    """Start the tracker, the controllers, the recorder (if any) and the simulator."""
+                record: Path | None, listener: ScoreListener,
+                live_view_port: int | None = None) -> None:
+    """Start the tracker, the controllers, the recorder and live view (if any), the simulator.
+
+    The live view only listens, so the episode runs the same with it; it is persistent, so a
+    live view that cannot serve (its port taken) ends the episode with its own message.
+    """
     mission = cached_mission(spec.mission)
     recorders = int(record is not None)
     graph.start('tracker', 'maple_tracking', 'tracker', mission=spec.mission,  # heard by us,
@@ -176,6 +188,9 @@ def start_graph(graph: GraphProcesses, spec: EpisodeSpec, robots_per_process: in
         graph.start('recorder', 'maple_design', 'recorder', output=record,
                     robots=mission.num_robots, use_sim_time='true', mission=f'"{spec.mission}"',
                     seed=spec.seed, software=f'"{spec.software}"', profile=spec.profile)
+    if live_view_port is not None:
+        graph.persistent.add('live_view')
+        graph.start('live_view', 'maple_design', 'live_view', port=live_view_port)
     graph.start('simulator', 'maple_sim', 'simulator', mission=spec.mission, seed=spec.seed,
                 substeps=spec.substeps, wait_for_tracker='true',
                 recorders=recorders,
@@ -194,10 +209,15 @@ class ScoreListener:
         scores: every score heard so far, in order.
     """
 
-    def __init__(self, domain_id: int, duration_steps: int) -> None:
-        """Join `domain_id` and subscribe to /tracking/score, keeping every step's score."""
+    def __init__(self, domain_id: int, duration_steps: int, rclpy_signals: bool = True) -> None:
+        """Join `domain_id` and subscribe to /tracking/score, keeping every step's score.
+
+        Without `rclpy_signals`, rclpy leaves Ctrl-C to Python (a KeyboardInterrupt) instead
+        of shutting the context down, so the caller can still publish on its way out.
+        """
         self._context = Context()
-        rclpy.init(context=self._context, domain_id=domain_id)
+        rclpy.init(context=self._context, domain_id=domain_id,
+                   signal_handler_options=None if rclpy_signals else SignalHandlerOptions.NO)
         self.node = rclpy.create_node('graph_launcher', context=self._context)
         self.scores: list[float] = []
         self._expected = duration_steps + 1  # the score before any step, then one per step
@@ -254,8 +274,11 @@ class ScoreListener:
 
 def run_graph_episode(spec: EpisodeSpec, robots_per_process: int | None = None,
                       record: Path | None = None, timeout_s: float = 600.0,
-                      log_dir: Path | None = None) -> EpisodeResult:
+                      log_dir: Path | None = None,
+                      live_view_port: int | None = None) -> EpisodeResult:
     """Run one episode as a ROS 2 graph and return its score (the batch path's, bit for bit).
+
+    With `live_view_port`, the graph serves its live view on ws://127.0.0.1:<port>.
 
     Raises:
         GraphError: naming the process that failed, or the timeout.
@@ -273,7 +296,7 @@ def run_graph_episode(spec: EpisodeSpec, robots_per_process: int | None = None,
         graph = GraphProcesses(domain_id, folder)
         listener = ScoreListener(domain_id, mission.duration_steps)
         try:
-            start_graph(graph, spec, per_process, record, listener)
+            start_graph(graph, spec, per_process, record, listener, live_view_port)
             score = listener.final_score(graph, timeout_s)
         finally:
             listener.close()
