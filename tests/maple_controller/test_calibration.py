@@ -8,6 +8,7 @@ import pytest
 
 from maple_controller import calibration as cal
 from maple_controller.calibration import CalibrationError, DEFAULT_CALIBRATION
+from support import epuck2_driver_model as model
 
 readings = st.floats(0.0, 1.0)
 
@@ -31,11 +32,11 @@ def test_ground_reads_black_as_0_and_white_as_1():
        st.lists(readings, min_size=3, max_size=3))
 def test_raw_values_of_readings_come_back_within_half_a_raw_unit(proximity, light, ground):
     c = DEFAULT_CALIBRATION
-    back = cal.proximity_readings(c, cal.proximity_intensities(c, proximity))
+    back = cal.proximity_readings(c, model.proximity_intensities(c, proximity))
     assert max(abs(a - b) for a, b in zip(back, proximity, strict=True)) <= 0.5 / 2900 + 1e-15
-    back = cal.light_readings(c, cal.light_raws(c, light))
+    back = cal.light_readings(c, model.light_raws(c, light))
     assert max(abs(a - b) for a, b in zip(back, light, strict=True)) <= 0.5 / 3896 + 1e-15
-    back = cal.ground_readings(c, cal.ground_raws(c, ground))
+    back = cal.ground_readings(c, model.ground_raws(c, ground))
     assert max(abs(a - b) for a, b in zip(back, ground, strict=True)) <= 0.5 / 700 + 1e-15
 
 

@@ -8,6 +8,7 @@ from maple_controller import driver_bridge as bridge
 from maple_controller import epuck2_driver as driver
 from maple_controller.calibration import DEFAULT_CALIBRATION
 from maple_controller.reference_model import GROUND_SENSOR_OFFSETS_M, LABEL_ANGLES_RAD
+from support import epuck2_driver_model as model
 
 
 def filled(ground_module=True, now=0.0, proximity=(100,) * 8, light=(3896,) * 8,
@@ -23,7 +24,7 @@ def filled(ground_module=True, now=0.0, proximity=(100,) * 8, light=(3896,) * 8,
 
 def test_rm11_reading_k_is_the_driver_sensor_at_the_same_angle():
     for k, sensor in enumerate(bridge.RING_ORDER):
-        gap = (LABEL_ANGLES_RAD[k] - driver.PROXIMITY_ANGLES_RAD[sensor]) % 6.283185307179586
+        gap = (LABEL_ANGLES_RAD[k] - model.PROXIMITY_ANGLES_RAD[sensor]) % 6.283185307179586
         # within 6 degrees: 17/15, 50/45, 90/90, 150/150, ...
         assert min(gap, 6.283185307179586 - gap) < 0.1
     # the driver's gs0 is at y = +9 mm, gs2 at -9 mm; RM1.1's ground 0 at -9 mm

@@ -10,6 +10,7 @@ import pytest
 
 from maple_controller import epuck2_driver as driver
 from maple_controller.reference_model import MAX_WHEEL_SPEED_M_S
+from support import epuck2_driver_model as model
 
 MOTOR_STEP_M_S = driver.MOTOR_STEP_RAD_S * driver.WHEEL_RADIUS_M
 
@@ -18,10 +19,10 @@ def test_the_tables_and_constants_are_the_drivers():
     assert [(round(d, 6), round(i, 2)) for d, i in driver.INFRARED_TABLE] == [
         (0.0, 4095.0), (0.005, 2133.33), (0.01, 1465.73), (0.015, 601.46), (0.02, 383.84),
         (0.03, 234.93), (0.04, 158.03), (0.05, 120.0)]
-    assert driver.DRIVER_PERIOD_S == 0.064 and driver.MAX_MOTOR_STEPS == 1108
+    assert model.DRIVER_PERIOD_S == 0.064 and driver.MAX_MOTOR_STEPS == 1108
     assert driver.WHEEL_DISTANCE_M == pytest.approx(0.05685, abs=1e-8)
     assert driver.WHEEL_RADIUS_M == pytest.approx(0.02, abs=1e-9)
-    assert [round(math.degrees(a)) for a in driver.PROXIMITY_ANGLES_RAD] == [
+    assert [round(math.degrees(a)) for a in model.PROXIMITY_ANGLES_RAD] == [
         -15, -45, -90, -150, 150, 90, 45, 15]
     assert MOTOR_STEP_M_S == pytest.approx(1.36e-4, rel=1e-6)
 
@@ -85,11 +86,11 @@ def test_illuminance_carries_the_raw_value():
 
 def test_the_drivers_inverse_truncates_towards_zero_and_clips():
     step = driver.MOTOR_STEP_RAD_S * driver.WHEEL_RADIUS_M
-    assert driver.motor_steps(10.7 * step, 0.0) == (10, 10)
-    assert driver.motor_steps(-10.7 * step, 0.0) == (-10, -10)
-    assert driver.motor_steps(1.0, 0.0) == (1108, 1108)
+    assert model.motor_steps(10.7 * step, 0.0) == (10, 10)
+    assert model.motor_steps(-10.7 * step, 0.0) == (-10, -10)
+    assert model.motor_steps(1.0, 0.0) == (1108, 1108)
     # turning in place: angular z = (right - left) / wheel distance
-    left, right = driver.motor_steps(0.0, 2 * 50 * step / driver.WHEEL_DISTANCE_M)
+    left, right = model.motor_steps(0.0, 2 * 50 * step / driver.WHEEL_DISTANCE_M)
     assert (left, right) in ((-50, 50), (-49, 49))
 
 
@@ -99,26 +100,26 @@ wheel_speeds = st.floats(-MAX_WHEEL_SPEED_M_S, MAX_WHEEL_SPEED_M_S)
 @given(wheel_speeds, wheel_speeds)
 def test_a_twist_makes_the_driver_run_each_wheel_within_half_a_motor_step(left, right):
     linear, angular = driver.wheel_speeds_to_twist(left, right)
-    steps = driver.motor_steps(linear, angular)
+    steps = model.motor_steps(linear, angular)
     for wanted, got in zip((left, right), steps, strict=True):
-        assert abs(driver.steps_to_wheel_speed(got) - wanted) <= MOTOR_STEP_M_S / 2 + 1e-12
+        assert abs(model.steps_to_wheel_speed(got) - wanted) <= MOTOR_STEP_M_S / 2 + 1e-12
         assert got == round(wanted / MOTOR_STEP_M_S)
 
 
 @given(st.integers(-882, 882), st.integers(-882, 882))
 def test_a_wheel_speed_on_a_motor_step_is_kept_exactly(left, right):
     linear, angular = driver.wheel_speeds_to_twist(
-        driver.steps_to_wheel_speed(left), driver.steps_to_wheel_speed(right))
-    assert driver.motor_steps(linear, angular) == (left, right)
+        model.steps_to_wheel_speed(left), model.steps_to_wheel_speed(right))
+    assert model.motor_steps(linear, angular) == (left, right)
 
 
 def test_rm11s_top_speed_is_within_the_drivers_clip():
     linear, angular = driver.wheel_speeds_to_twist(MAX_WHEEL_SPEED_M_S, -MAX_WHEEL_SPEED_M_S)
-    assert driver.motor_steps(linear, angular) == (882, -882)
+    assert model.motor_steps(linear, angular) == (882, -882)
 
 
 def test_a_lab_with_other_wheels_passes_its_own_geometry():
     linear, angular = driver.wheel_speeds_to_twist(0.05, 0.1, 0.053, 0.0205)
-    left, right = driver.motor_steps(linear, angular, 0.053, 0.0205)
-    assert abs(driver.steps_to_wheel_speed(left, 0.0205) - 0.05) <= 0.0068 * 0.0205 / 2
-    assert abs(driver.steps_to_wheel_speed(right, 0.0205) - 0.1) <= 0.0068 * 0.0205 / 2
+    left, right = model.motor_steps(linear, angular, 0.053, 0.0205)
+    assert abs(model.steps_to_wheel_speed(left, 0.0205) - 0.05) <= 0.0068 * 0.0205 / 2
+    assert abs(model.steps_to_wheel_speed(right, 0.0205) - 0.1) <= 0.0068 * 0.0205 / 2

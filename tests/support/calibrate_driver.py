@@ -26,6 +26,7 @@ from sensor_msgs.msg import Illuminance, Range
 
 from maple_controller import epuck2_driver as driver
 from maple_controller.ros.bridge_node import driver_namespace, DRIVER_QOS
+from support import epuck2_driver_model as model
 
 ROS2 = str(Path(__file__).resolve().parents[2] / 'ros2_ws' / 'bin' / 'ros2')
 ROBOT = 'epuck_03'
@@ -51,7 +52,7 @@ class DriverStandIn:
             'ls': [self.node.create_publisher(Illuminance, f'ls{i}', DRIVER_QOS)
                    for i in range(8)],
             'gs': [self.node.create_publisher(Range, f'gs{i}', DRIVER_QOS) for i in range(3)]}
-        self.node.create_timer(driver.DRIVER_PERIOD_S, self.publish)
+        self.node.create_timer(model.DRIVER_PERIOD_S, self.publish)
 
     def publish(self) -> None:
         for i, publisher in enumerate(self.publishers['ps']):

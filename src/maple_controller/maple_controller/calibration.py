@@ -88,11 +88,6 @@ def normalise(value: float, low: float, high: float) -> float:
     return (min(max(value, low), high) - low) / (high - low)
 
 
-def denormalise(reading: float, low: float, high: float) -> int:
-    """Return the raw integer whose normalised value is nearest `reading` (in [0, 1])."""
-    return round(low + reading * (high - low))
-
-
 def proximity_readings(calibration: Calibration, intensities: Sequence[float]) -> list[float]:
     """Return the 8 RM1.1 proximity readings of ps0 .. ps7's intensities."""
     return [normalise(v, low, high) for v, low, high in
@@ -109,24 +104,6 @@ def ground_readings(calibration: Calibration, raws: Sequence[float]) -> list[flo
     """Return the 3 RM1.1 ground readings of gs0 .. gs2's raw values."""
     return [normalise(raw, black, white) for raw, black, white in
             zip(raws, calibration.ground_black, calibration.ground_white, strict=True)]
-
-
-def proximity_intensities(calibration: Calibration, readings: Sequence[float]) -> list[int]:
-    """Return the intensities a calibrated robot reads for 8 RM1.1 proximity readings."""
-    return [denormalise(r, low, high) for r, low, high in
-            zip(readings, calibration.proximity_min, calibration.proximity_max, strict=True)]
-
-
-def light_raws(calibration: Calibration, readings: Sequence[float]) -> list[int]:
-    """Return the raw light values a calibrated robot reads for 8 RM1.1 light readings."""
-    return [round(LIGHT_FULL_SCALE - (base + r * (LIGHT_FULL_SCALE - base)))
-            for r, base in zip(readings, calibration.light_base, strict=True)]
-
-
-def ground_raws(calibration: Calibration, readings: Sequence[float]) -> list[int]:
-    """Return the raw ground values a calibrated robot reads for 3 RM1.1 ground readings."""
-    return [denormalise(r, black, white) for r, black, white in
-            zip(readings, calibration.ground_black, calibration.ground_white, strict=True)]
 
 
 # --- calibration phases ----------------------------------------------------------------------

@@ -46,21 +46,6 @@ def driver_remappings(name: str) -> list[str]:
         f'/led{i}:={namespace}/led{i}' for i in range(8)]
 
 
-def proximity_topic(sensor: int) -> str:
-    """The driver's topic of proximity sensor `sensor` (relative: 'ps3')."""
-    return f'ps{sensor}'
-
-
-def light_topic(sensor: int) -> str:
-    """The driver's topic of light sensor `sensor` (relative: 'ls3')."""
-    return f'ls{sensor}'
-
-
-def ground_topic(sensor: int) -> str:
-    """The driver's topic of ground sensor `sensor`, absolute as the driver names it ('/gs0')."""
-    return f'/gs{sensor}'
-
-
 @dataclass(frozen=True)
 class Rm11Values:
     """One robot's RM1.1 proximity (8), light (8) and ground (3, or None) readings."""

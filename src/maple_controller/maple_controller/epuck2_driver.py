@@ -20,9 +20,6 @@ from __future__ import annotations
 import math
 import struct
 
-DRIVER_PERIOD_S = 0.064
-"""The driver's one timer: every topic is published every 64 ms."""
-
 DRIVER_QUEUE_DEPTH = 1
 """Every publisher and subscription of the driver keeps the last message (reliable, volatile)."""
 
@@ -44,17 +41,6 @@ INFRARED_TABLE: tuple[tuple[float, float], ...] = tuple(
 
 GROUND_TABLE: tuple[tuple[float, float], ...] = ((0.0, 1000.0), (float32(0.016), 300.0))
 """(distance m, raw) pairs of the ground table: raw = 1000 - 43750 range."""
-
-PROXIMITY_ANGLES_RAD: tuple[float, ...] = tuple(
-    math.radians(degrees) for degrees in (-15, -45, -90, -150, 150, 90, 45, 15))
-"""Heading of sensors ps0 .. ps7 in the robot frame (counter-clockwise from the front)."""
-
-RANGE_FIELD_OF_VIEW_RAD = float32(15 * math.pi / 180)
-PROXIMITY_MIN_RANGE_M = float32(0.045)
-PROXIMITY_MAX_RANGE_M = float32(0.025)
-"""The driver's Range limits of ps0 .. ps7 as it sets them (its minimum exceeds its maximum)."""
-GROUND_MIN_RANGE_M = 0.0
-GROUND_MAX_RANGE_M = float32(0.016)
 
 WHEEL_DISTANCE_M = float32(0.05685)
 WHEEL_RADIUS_M = float32(0.02)
@@ -140,25 +126,6 @@ def illuminance_to_light_raw(illuminance: float) -> int:
     if not math.isfinite(illuminance):
         raise ValueError(f'illuminance {illuminance} is not a finite number')
     return round(illuminance)
-
-
-def motor_steps(linear_m_s: float, angular_rad_s: float,
-                wheel_distance_m: float = WHEEL_DISTANCE_M,
-                wheel_radius_m: float = WHEEL_RADIUS_M) -> tuple[int, int]:
-    """Return the (left, right) motor speeds the driver sets for a `cmd_vel` Twist.
-
-    Each wheel's rad/s is (2 linear -+ angular distance) / (2 radius), divided by 0.0068,
-    clipped to +-1108 and truncated towards zero, as the driver's C++ does.
-    """
-    left = (2.0 * linear_m_s - angular_rad_s * wheel_distance_m) / (2.0 * wheel_radius_m)
-    right = (2.0 * linear_m_s + angular_rad_s * wheel_distance_m) / (2.0 * wheel_radius_m)
-    return tuple(int(min(max(v / MOTOR_STEP_RAD_S, -MAX_MOTOR_STEPS), MAX_MOTOR_STEPS))
-                 for v in (left, right))
-
-
-def steps_to_wheel_speed(steps: int, wheel_radius_m: float = WHEEL_RADIUS_M) -> float:
-    """Return the wheel's rim speed (m/s) of a motor speed, for a wheel of `wheel_radius_m`."""
-    return steps * MOTOR_STEP_RAD_S * wheel_radius_m
 
 
 def wheel_speeds_to_twist(left_m_s: float, right_m_s: float,
