@@ -43,7 +43,7 @@ from maple_design.studies.report import (
     study_report,
 )
 from maple_design.studies.results import side_of, StudyResults
-from maple_design.studies.statistics import Outcome, rank_sum_test
+from maple_design.studies.statistics import Outcome, rank_sum_test, smallest_p_value
 from maple_design.studies.units import (
     campaign_units,
     study_units,
@@ -201,7 +201,7 @@ def test_the_report_tables_every_claim_of_the_missions_run():
     report = study_report(results)
     claims = paper_claims(3)
     assert report.count('| Study 3, ') == len(claims)
-    assert f'of {len(claims)} tested comparisons reproduce' in report
+    assert f'of {len(claims)} testable comparisons reproduce' in report
 
 
 def reference_study2_results(drop: Side | None = None) -> StudyResults:
@@ -480,3 +480,22 @@ def test_the_report_is_the_same_bytes_for_the_same_records(campaign, tmp_path):
         for name in written:
             assert (tmp_path / f'study{k}' / name).read_bytes() == \
                 (campaign / 'out' / f'study{k}' / name).read_bytes(), name
+
+
+@pytest.mark.parametrize('a, b', [(1, 1), (1, 5), (2, 2), (3, 4), (4, 4), (5, 5)])
+def test_the_smallest_p_is_that_of_samples_apart(a, b):
+    apart = rank_sum_test(list(range(10, 10 + a)), list(range(b)))
+    assert smallest_p_value(a, b) == pytest.approx(apart.p_value)
+
+
+def test_a_comparison_too_small_to_ever_differ_is_not_testable_yet_whatever_its_outcome():
+    plan = study_plan(2, Scale.REFERENCE)
+    one_design = {side_of(d, SIMULATION): (0.9 if d.method == 'maple' else 0.1,)
+                  for d in plan.designs}
+    dummies = {side_of(d, SIMULATION): (0.1, 0.2, 0.3, 0.4, 0.5) for d in plan.dummies}
+    report = study_report(StudyResults(plan, tuple((one_design | dummies).items()), ()))
+    rows = [line for line in report.splitlines() if line.startswith('| aggregation | maple ')]
+    assert rows and all('not testable' in row for row in rows)
+    assert any('not testable yet: 1 against 5 points can never give p < 0.05' in row
+               for row in rows)
+    assert '0 of 0 testable comparisons' in report

@@ -19,7 +19,13 @@ from maple_design.studies.claims import Claim, DUMMY, paper_claims, REFERENCE_PI
 from maple_design.studies.figures import FIGURE_NUMBERS, save_figure, study_figure
 from maple_design.studies.plans import SIMULATION, StudyPlan
 from maple_design.studies.results import side_of, StudyResults
-from maple_design.studies.statistics import Outcome, rank_sum_test, RankSumTest
+from maple_design.studies.statistics import (
+    CONFIDENCE,
+    Outcome,
+    rank_sum_test,
+    RankSumTest,
+    smallest_p_value,
+)
 from maple_design.studies.units import study_units
 from maple_design.studies.verification import Check, verification_lines
 
@@ -43,13 +49,25 @@ class TestedClaim:
     test: RankSumTest
 
     @property
+    def testable(self) -> bool:
+        """Whether the boxes have designs enough for the test to ever find a difference."""
+        return smallest_p_value(self.test.size_a, self.test.size_b) < 1 - CONFIDENCE
+
+    @property
     def agrees(self) -> bool:
-        """Whether our outcome is the paper's."""
-        return self.test.outcome is self.claim.expected
+        """Whether the test can tell and gives the paper's outcome."""
+        return self.testable and self.test.outcome is self.claim.expected
 
     @property
     def verdict(self) -> str:
-        """'reproduced' or 'not reproduced' (with the reference pipeline's result if known)."""
+        """What our data say of the claim: reproduced, not reproduced, or not testable yet.
+
+        'not reproduced' names the reference pipeline's result where it is known; 'not
+        testable yet' means too few designs are recorded for any outcome to mean anything.
+        """
+        if not self.testable:
+            return (f'not testable yet: {self.test.size_a} against {self.test.size_b} points '
+                    'can never give p < 0.05')
         if self.agrees:
             return 'reproduced'
         known = REFERENCE_PIPELINE.get(self.claim.key())
@@ -143,7 +161,7 @@ def _claim_table(tested: list[TestedClaim]) -> list[str]:
 
 
 def _bold_unless(agrees: bool, verdict: str) -> str:
-    return verdict if agrees else f'**{verdict}**'
+    return verdict if agrees or verdict.startswith('not testable') else f'**{verdict}**'
 
 
 def _completeness(results: StudyResults) -> list[str]:
@@ -159,6 +177,7 @@ def study_report(results: StudyResults, checks: Sequence[Check] = ()) -> str:
     plan = results.plan
     tested, missing = tested_claims(results)
     agreeing = sum(item.agrees for item in tested)
+    testable = sum(item.testable for item in tested)
     stem = figure_stem(plan)
     units = {name: None for name in _unit_names(results)}
     lines = [f'# Study {plan.study}: {STUDY_TITLES[plan.study]}', '', *_completeness(results),
@@ -170,8 +189,9 @@ def study_report(results: StudyResults, checks: Sequence[Check] = ()) -> str:
              f'![Study {plan.study}]({stem}.png) ([SVG]({stem}.svg)); dotted line: the '
              "dummy's median in simulation.", '', '## Boxes', '', *_box_table(results), '',
              "## The paper's comparisons", '',
-             f"{agreeing} of {len(tested)} tested comparisons reproduce the paper's. Boxes are "
-             "named by the paper's budgets; the plan above maps them to the runs used.", '',
+             f"{agreeing} of {testable} testable comparisons reproduce the paper's "
+             f"({len(tested)} have both boxes). Boxes are named by the paper's budgets; the "
+             'plan above maps them to the runs used.', '',
              *_claim_table(tested)]
     if missing:
         lines += ['', '| mission | A | B | paper: A vs B | verdict | where |',

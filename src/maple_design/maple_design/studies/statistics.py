@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 import enum
+import math
 
 import numpy as np
 from scipy import stats
@@ -94,3 +95,15 @@ def rank_sum_test(a: Sequence[float], b: Sequence[float],
     if p < 1.0 - confidence:
         outcome = Outcome.BETTER if u > x.size * y.size / 2.0 else Outcome.WORSE
     return RankSumTest(outcome, p, u, x.size, y.size, *medians)
+
+
+def smallest_p_value(size_a: int, size_b: int) -> float:
+    """Return the smallest two-sided p a rank-sum test of samples of these sizes can give.
+
+    It is 2 / C(n_A + n_B, n_A), the exact test's p when the samples do not overlap at all;
+    below 1 - CONFIDENCE the test can tell the samples apart, otherwise never (e.g. 1/3 for
+    two designs against two, or for one against five).
+    """
+    if size_a == 0 or size_b == 0:
+        return 1.0
+    return min(1.0, 2 / math.comb(size_a + size_b, size_a))
