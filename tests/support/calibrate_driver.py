@@ -24,9 +24,11 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Illuminance, Range
 
-from maple_controller import epuck2_driver as driver
-from maple_controller.ros.bridge_node import driver_namespace, DRIVER_QOS
-from support import epuck2_driver_model as model
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script
+
+from maple_controller import epuck2_driver as driver  # noqa: E402
+from maple_controller.ros.bridge_node import driver_namespace, DRIVER_QOS  # noqa: E402
+from support import epuck2_driver_model as model  # noqa: E402
 
 ROS2 = str(Path(__file__).resolve().parents[2] / 'ros2_ws' / 'bin' / 'ros2')
 ROBOT = 'epuck_03'
