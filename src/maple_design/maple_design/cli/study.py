@@ -329,8 +329,8 @@ def verify(args: argparse.Namespace, plans: Sequence[StudyPlan], records: Path,
         campaign = Campaign(unit_context(args, plans[0], scratch, pool), scratch / 'records',
                             args.at_once or 3 * args.jobs, announce)
         reruns = {record.key: record for record in campaign.run(chosen, Limits())}
-    mismatched = {key.name: differences(done[key], reruns[key]) for key in picked
-                  if differences(done[key], reruns[key])}
+    found = {key.name: differences(done[key], reruns[key]) for key in picked}
+    mismatched = {name: fields for name, fields in found.items() if fields}
     append_check(records.parent / VERIFICATION_FILE,
                  Check(commit, tuple(key.name for key in picked), tuple(mismatched)))
     if mismatched:

@@ -179,7 +179,7 @@ def study_report(results: StudyResults, checks: Sequence[Check] = ()) -> str:
     agreeing = sum(item.agrees for item in tested)
     testable = sum(item.testable for item in tested)
     stem = figure_stem(plan)
-    units = {name: None for name in _unit_names(results)}
+    units = {unit.key.name for unit in study_units(plan)}
     lines = [f'# Study {plan.study}: {STUDY_TITLES[plan.study]}', '', *_completeness(results),
              '',
              f"Reproduces the paper's Study {plan.study} (Fig. {FIGURE_NUMBERS[plan.study]}). "
@@ -203,11 +203,6 @@ def study_report(results: StudyResults, checks: Sequence[Check] = ()) -> str:
     if results.incomplete:
         lines += ['', 'Not recorded yet: ' + ', '.join(results.incomplete) + '.']
     return '\n'.join(lines) + '\n'
-
-
-def _unit_names(results: StudyResults) -> list[str]:
-    """Return the names of the study's units (recorded or not)."""
-    return [unit.key.name for unit in study_units(results.plan)]
 
 
 def figure_stem(plan: StudyPlan) -> str:
